@@ -1,0 +1,1 @@
+"""judder.elements"""

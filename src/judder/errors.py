@@ -1,0 +1,62 @@
+"""The error hierarchy. Every error a user can cause is one of these, with enough context to fix it."""
+
+from __future__ import annotations
+
+
+class JudderError(Exception):
+    """Base of every error judder raises on purpose."""
+
+
+class ModelError(JudderError):
+    """Bad input: a model, property or study file, or a parameter override.
+
+    ``file`` is the file (or ``None`` for a description built in Python), ``line`` the 1-based line
+    where YAML gives it, ``field`` the dotted path of the offending field, ``reason`` what is wrong.
+    """
+
+    def __init__(self, reason: str, *, file: str | None = None, line: int | None = None,
+                 field: str | None = None):
+        self.reason = reason
+        self.file = None if file is None else str(file)
+        self.line = line
+        self.field = field
+        super().__init__(self.one_line())
+
+    def one_line(self) -> str:
+        where = self.file or "<model>"
+        if self.line is not None:
+            where += f":{self.line}"
+        if self.field:
+            where += f": {self.field}"
+        return f"{where}: {self.reason}"
+
+    def to_dict(self) -> dict:
+        return {"error": "ModelError", "file": self.file, "line": self.line, "field": self.field,
+                "reason": self.reason}
+
+
+class SimulationError(JudderError):
+    """A simulation that cannot go on: the time it stopped, the element responsible, why."""
+
+    def __init__(self, reason: str, *, time: float | None = None, element: str | None = None):
+        self.reason = reason
+        self.time = time
+        self.element = element
+        parts = []
+        if time is not None:
+            parts.append(f"t = {time:.6g} s")
+        if element:
+            parts.append(f"element {element}")
+        prefix = ", ".join(parts)
+        super().__init__(f"{prefix}: {reason}" if prefix else reason)
+
+    def to_dict(self) -> dict:
+        return {"error": "SimulationError", "time": self.time, "element": self.element,
+                "reason": self.reason}
+
+
+class StudyError(JudderError):
+    """A design-of-experiments study that cannot be set up or continued."""
+
+    def to_dict(self) -> dict:
+        return {"error": "StudyError", "reason": str(self)}

@@ -1,0 +1,107 @@
+"""Quantities with units in model files. Everything inside judder is SI (angles in radians).
+
+A model file may write ``"2.5 kgf/mm"``, ``"140 kgf*m"`` or ``30`` (a plain number is SI). ``to_si``
+converts to a float in the SI unit of the expected dimension and raises a ModelError naming the
+field when the dimension is wrong.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import pint
+
+from judder.errors import ModelError
+
+ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+Q_ = ureg.Quantity
+
+# Expected dimension name -> SI unit used inside judder.
+SI_UNITS: dict[str, str] = {
+    "dimensionless": "dimensionless",
+    "length": "m",
+    "mass": "kg",
+    "time": "s",
+    "angle": "rad",
+    "force": "N",
+    "torque": "N*m",
+    "stiffness": "N/m",
+    "rot_stiffness": "N*m/rad",
+    "damping": "N*s/m",
+    "rot_damping": "N*m*s/rad",
+    "inertia": "kg*m^2",
+    "velocity": "m/s",
+    "angular_velocity": "rad/s",
+    "acceleration": "m/s^2",
+    "frequency": "Hz",
+    "pressure": "Pa",
+    "power": "W",
+    "energy": "J",
+    "area": "m^2",
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _si(dimension: str) -> pint.Unit:
+    return ureg.Unit(SI_UNITS[dimension])
+
+
+def _dim_text(q: pint.Quantity) -> str:
+    d = str(q.dimensionality)
+    return "dimensionless" if d == "dimensionless" else d
+
+
+def parse_quantity(value: Any, *, field: str | None = None, file: str | None = None) -> pint.Quantity:
+    """Parse a number or a string with units into a pint quantity."""
+    if isinstance(value, bool):
+        raise ModelError(f"expected a number or a quantity with units, got {value!r}", file=file, field=field)
+    if isinstance(value, (int, float)):
+        return Q_(float(value), "dimensionless")
+    if isinstance(value, pint.Quantity):
+        return value
+    if isinstance(value, str):
+        try:
+            q = ureg.Quantity(value.strip())
+        except Exception as exc:  # pint raises several unrelated types
+            raise ModelError(f"cannot read quantity {value!r}: {exc}", file=file, field=field) from None
+        if not isinstance(q, pint.Quantity):
+            q = Q_(float(q), "dimensionless")
+        return q
+    raise ModelError(f"expected a number or a quantity with units, got {type(value).__name__}",
+                     file=file, field=field)
+
+
+def to_si(value: Any, dimension: str, *, field: str | None = None, file: str | None = None) -> float:
+    """Convert ``value`` to a float in the SI unit of ``dimension`` (a key of SI_UNITS).
+
+    Plain numbers are taken as SI already. Angles: ``"30 deg"`` -> 0.5236 rad. A wrong dimension raises
+    ModelError with both dimensions, e.g. ``front.spring.stiffness: expected stiffness [mass] /
+    [time] ** 2, got [length]``.
+    """
+    if dimension not in SI_UNITS:
+        raise ValueError(f"unknown dimension {dimension!r}")
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        x = float(value)
+    else:
+        q = parse_quantity(value, field=field, file=file)
+        target = _si(dimension)
+        if q.dimensionless and q.units == ureg.dimensionless:
+            x = float(q.magnitude)  # a bare number written as a string: SI
+        else:
+            try:
+                x = float(q.to(target).magnitude)
+            except pint.DimensionalityError:
+                want = str(ureg.Quantity(1.0, target).dimensionality)
+                raise ModelError(
+                    f"expected {dimension} [{want}], got {_dim_text(q)} (from {value!r})",
+                    file=file, field=field) from None
+    if not math.isfinite(x):
+        raise ModelError(f"value {value!r} is not finite", file=file, field=field)
+    return x
+
+
+def format_si(x: float, dimension: str) -> str:
+    """A float in SI as a string with its unit, for reports."""
+    return f"{x:.6g} {SI_UNITS[dimension]}"
