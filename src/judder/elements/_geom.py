@@ -1,0 +1,47 @@
+"""Small compiled helpers shared by element kernels: points, velocities and frames of bodies."""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(inline="always")
+def body_point(kin, b, s, p, vp, a):
+    """Ground position p, velocity vp and lever arm a = R s of the point s (body coordinates) of body b."""
+    R = kin[b, 3:12]
+    a[0] = R[0] * s[0] + R[1] * s[1] + R[2] * s[2]
+    a[1] = R[3] * s[0] + R[4] * s[1] + R[5] * s[2]
+    a[2] = R[6] * s[0] + R[7] * s[1] + R[8] * s[2]
+    w0, w1, w2 = kin[b, 15], kin[b, 16], kin[b, 17]
+    for k in range(3):
+        p[k] = kin[b, k] + a[k]
+    vp[0] = kin[b, 12] + w1 * a[2] - w2 * a[1]
+    vp[1] = kin[b, 13] + w2 * a[0] - w0 * a[2]
+    vp[2] = kin[b, 14] + w0 * a[1] - w1 * a[0]
+
+
+@njit(inline="always")
+def body_frame(kin, b, A, M):
+    """Ground axes M = R A (3x3, row-major flat) of a frame A fixed in body b."""
+    R = kin[b, 3:12]
+    for r in range(3):
+        for c in range(3):
+            M[3 * r + c] = R[3 * r] * A[c] + R[3 * r + 1] * A[3 + c] + R[3 * r + 2] * A[6 + c]
+
+
+@njit(inline="always")
+def add_force(F, b, f0, f1, f2, a0, a1, a2):
+    """Add force f at lever arm a (from the centre of mass of b) to body b."""
+    F[b, 0] += f0
+    F[b, 1] += f1
+    F[b, 2] += f2
+    F[b, 3] += a1 * f2 - a2 * f1
+    F[b, 4] += a2 * f0 - a0 * f2
+    F[b, 5] += a0 * f1 - a1 * f0
+
+
+@njit(inline="always")
+def add_torque(F, b, t0, t1, t2):
+    F[b, 3] += t0
+    F[b, 4] += t1
+    F[b, 5] += t2

@@ -1,0 +1,93 @@
+"""The element interface shared by every element family.
+
+An element acts between body ``i`` and body ``j`` (either may be ground). Its compiled kernel reads
+the body kinematics array ``kin`` (one row per body, ground last), the state vector ``y`` (for its own
+internal states), the inputs ``u`` and its parameter rows, and adds forces and torques (ground axes,
+torques about each body's centre of mass) into ``F``; it writes its internal-state derivatives into
+``ydot`` and its outputs (forces, deflections) into ``eout``.
+
+Kernel signature (all families, so the model compiler can call any of them):
+    kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout)
+``ip``: int64[n, :] rows whose first columns are COMMON (below); ``fp``: float64[n, :];
+``tab``: one float64 array for every element's tables (splines), addressed by offsets in ``ip``.
+
+A family registers a ``Family`` in ``judder.elements.registry``; no integrator code changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+# columns of ip common to all families
+IP_BI, IP_BJ, IP_STATE, IP_OUT = 0, 1, 2, 3
+N_COMMON = 4
+
+# layout of a row of kin
+K_R, K_ROT, K_V, K_WG, K_WB = 0, 3, 12, 15, 18
+N_KIN = 21
+
+
+@dataclass
+class Packed:
+    """One element after packing: its family parameter rows and what it adds to the model."""
+    ip: list[int]                      # family columns (after the common ones)
+    fp: list[float]
+    n_states: int = 0
+    state_names: list[str] = field(default_factory=list)
+    y0: list[float] = field(default_factory=list)
+    outputs: list[str] = field(default_factory=list)
+    output_units: list[str] = field(default_factory=list)
+    tab: list[float] = field(default_factory=list)   # appended to the model table; ip may hold offsets
+    tab_slots: list[int] = field(default_factory=list)  # indices into ip that hold offsets into tab
+    nonsmooth: bool = False
+
+
+@dataclass
+class Family:
+    name: str
+    tags: tuple[str, ...]              # values of `type` in model files
+    schema: Any                        # pydantic model class (or a Union of them)
+    kernel: Callable                   # numba kernel with the signature above
+    pack: Callable[[Any, "PackContext"], Packed]
+    n_ip: int                          # family columns of ip
+    n_fp: int
+    doc: str = ""
+
+
+class PackContext:
+    """What a family's ``pack`` needs from the model: body indices, design poses, points and frames."""
+
+    def __init__(self, model, body_index: dict[str, int], poses: dict[str, tuple[np.ndarray, np.ndarray]],
+                 input_index: dict[str, int], element_name: str):
+        self.model = model
+        self.body_index = body_index
+        self.poses = poses              # body -> (com in ground, R0 body->ground) at design pose
+        self.input_index = input_index
+        self.element_name = element_name
+
+    def body(self, name: str) -> int:
+        return self.body_index[name]
+
+    def point(self, ref) -> np.ndarray:
+        """A point in ground at the design pose, from coordinates or ``"body.marker"``."""
+        from judder.errors import ModelError
+        if isinstance(ref, str):
+            body, _, marker = ref.partition(".")
+            b = self.model.bodies.get(body)
+            if b is None or marker not in b.markers:
+                raise ModelError(f"unknown marker {ref!r}", field=f"elements.{self.element_name}")
+            return np.asarray(b.markers[marker].position, float)
+        return np.asarray(ref, float)
+
+    def local_point(self, body: str, p_ground: np.ndarray) -> np.ndarray:
+        c, R0 = self.poses[body]
+        return R0.T @ (np.asarray(p_ground, float) - c)
+
+    def local_frame(self, body: str, A_ground: np.ndarray) -> np.ndarray:
+        return self.poses[body][1].T @ A_ground
+
+    def input(self, name: str) -> int:
+        return self.input_index[name]

@@ -1,0 +1,91 @@
+"""Point-to-point spring-damper: force along the line between a point on i and a point on j.
+
+``f = k (L - L0) + c dL/dt`` in tension, acting on j towards i and on i towards j. ``free_length``
+gives L0; ``preload`` (compression positive, at the design length) gives L0 = L_design + preload / k
+instead; with neither, the spring is unloaded at the design pose.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import model_validator
+
+from judder.elements._geom import add_force, body_point
+from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
+from judder.errors import ModelError
+from judder.model.quantity import Damping, Force, Length, Stiffness
+from judder.model.schema import PointRef, Strict
+
+
+class SpringDamperSpec(Strict):
+    type: Literal["spring_damper"]
+    i: str
+    j: str
+    point_i: PointRef
+    point_j: PointRef
+    stiffness: Stiffness = 0.0
+    damping: Damping = 0.0
+    free_length: Length | None = None
+    preload: Force | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.stiffness < 0 or self.damping < 0:
+            raise ValueError("stiffness and damping must not be negative")
+        if self.free_length is not None and self.preload is not None:
+            raise ValueError("give free_length or preload, not both")
+        if self.preload is not None and self.stiffness <= 0:
+            raise ValueError("a preload needs a positive stiffness")
+        return self
+
+
+def pack(spec: SpringDamperSpec, ctx) -> Packed:
+    pi, pj = ctx.point(spec.point_i), ctx.point(spec.point_j)
+    L = float(np.linalg.norm(pj - pi))
+    if L < 1e-9:
+        raise ModelError("point_i and point_j coincide: the line of action is undefined",
+                         field=f"elements.{ctx.element_name}")
+    if spec.free_length is not None:
+        L0 = spec.free_length
+    elif spec.preload is not None:
+        L0 = L + spec.preload / spec.stiffness
+    else:
+        L0 = L
+    fp = list(ctx.local_point(spec.i, pi)) + list(ctx.local_point(spec.j, pj)) + [spec.stiffness,
+                                                                                 spec.damping, L0]
+    return Packed(ip=[], fp=fp, outputs=["length", "velocity", "force"], output_units=["m", "m/s", "N"])
+
+
+@njit(cache=False)
+def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
+    pi = np.empty(3)
+    pj = np.empty(3)
+    vi = np.empty(3)
+    vj = np.empty(3)
+    ai = np.empty(3)
+    aj = np.empty(3)
+    for e in range(ip.shape[0]):
+        bi = ip[e, IP_BI]
+        bj = ip[e, IP_BJ]
+        f = fp[e]
+        body_point(kin, bi, f[0:3], pi, vi, ai)
+        body_point(kin, bj, f[3:6], pj, vj, aj)
+        d0, d1, d2 = pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]
+        L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) + 1e-300
+        n0, n1, n2 = d0 / L, d1 / L, d2 / L
+        Ld = n0 * (vj[0] - vi[0]) + n1 * (vj[1] - vi[1]) + n2 * (vj[2] - vi[2])
+        s = f[6] * (L - f[8]) + f[7] * Ld
+        add_force(F, bj, -s * n0, -s * n1, -s * n2, aj[0], aj[1], aj[2])
+        add_force(F, bi, s * n0, s * n1, s * n2, ai[0], ai[1], ai[2])
+        o = ip[e, IP_OUT]
+        eout[o] = L
+        eout[o + 1] = Ld
+        eout[o + 2] = s
+
+
+FAMILY = Family(name="spring_damper", tags=("spring_damper",), schema=SpringDamperSpec, kernel=kernel,
+                pack=pack, n_ip=0, n_fp=9, doc=__doc__)

@@ -1,0 +1,371 @@
+"""The model compiler: from a model description to flat arrays, a named state layout, the
+Jacobian's sparsity pattern and the compiled right-hand side ``f(t, y, u)``.
+
+State layout: 13 states per body (r, q, v, w), bodies in description order, then the internal states
+of the elements, family by family in registry order. ``CompiledModel.state_names`` names each one
+(``chassis.r_x``, ``chassis.q_w``, ``gbush_fl.z_x``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from judder.elements.base import N_COMMON, N_KIN, PackContext
+from judder.elements.registry import families, family_of
+from judder.errors import ModelError
+from judder.mbs.bodies import NBP, NBS
+from judder.mbs.codegen import compiled_module
+from judder.mbs.rotations import matrix_to_quat
+from judder.mbs.signals import pack_signals
+from judder.model.schema import GROUND, BodySensor, ElementSensor, MarkerSensor, Model, RelativeSensor
+
+BODY_STATE_NAMES = ["r_x", "r_y", "r_z", "q_w", "q_x", "q_y", "q_z", "v_x", "v_y", "v_z",
+                    "w_x", "w_y", "w_z"]
+# Newton scale (absolute) and finite-difference typical size per body state
+_BODY_SC = np.array([1e-8] * 3 + [1e-9] * 4 + [1e-6] * 3 + [1e-6] * 3)
+_BODY_TYP = np.ones(NBS)
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+@dataclass
+class ElementInfo:
+    name: str
+    family: str
+    bodies: tuple[int, int]
+    states: slice
+    outputs: slice
+    output_names: list[str]
+    nonsmooth: bool = False
+
+
+@dataclass
+class CompiledModel:
+    """Everything the solvers need, as arrays, plus names to turn them back into results."""
+    model: Model
+    file: str | None
+    nb: int
+    body_names: list[str]
+    n: int
+    state_names: list[str]
+    y0: np.ndarray
+    M: tuple
+    input_names: list[str]
+    input_units: list[str]
+    elements: list[ElementInfo]
+    channel_names: list[str]
+    channel_units: list[str]
+    chi: np.ndarray
+    chf: np.ndarray
+    pattern: np.ndarray            # bool (n, n): J[i, j] may be non-zero
+    cptr: np.ndarray
+    cidx: np.ndarray
+    rptr: np.ndarray
+    ridx: np.ndarray
+    typ: np.ndarray
+    sc: np.ndarray
+    n_out: int
+    model_hash: str
+    extra: dict = field(default_factory=dict)
+
+    # -- compiled functions -------------------------------------------------------------------
+    @property
+    def code(self):
+        return compiled_module()
+
+    def work(self) -> tuple:
+        """Fresh work arrays (kin, F, eout, spare, u) for one thread of evaluation."""
+        return (np.zeros((self.nb + 1, N_KIN)), np.zeros((self.nb + 1, 6)), np.zeros(max(self.n_out, 1)),
+                np.zeros(1), np.zeros(max(len(self.input_names), 1)))
+
+    def f(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
+        """dy/dt at (t, y) with the inputs' signals plus an optional offset ``du``."""
+        out = np.empty(self.n)
+        self.code.f_eval(float(t), np.ascontiguousarray(y, dtype=float), self.M, W or self.work(),
+                         np.zeros(0) if du is None else np.asarray(du, float), out)
+        return out
+
+    def jacobian(self, t: float, y: np.ndarray, W=None) -> np.ndarray:
+        y = np.ascontiguousarray(y, dtype=float)
+        W = W or self.work()
+        du = np.zeros(0)
+        f0 = np.empty(self.n)
+        self.code.f_eval(float(t), y, self.M, W, du, f0)
+        J = np.empty((self.n, self.n))
+        self.code.fd_jacobian(float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr,
+                              self.ridx, J)
+        return J
+
+    def sensors(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
+        out = np.empty(len(self.channel_names))
+        ydot = np.empty(self.n)
+        self.code.sensors_eval(float(t), np.ascontiguousarray(y, float), self.M, W or self.work(),
+                               np.zeros(0) if du is None else np.asarray(du, float), ydot, self.chi,
+                               self.chf, out)
+        return out
+
+    def element_outputs(self, t: float, y: np.ndarray, W=None) -> np.ndarray:
+        W = W or self.work()
+        self.f(t, y, W=W)
+        return W[2].copy()
+
+    def body_slice(self, name: str) -> slice:
+        b = self.body_names.index(name)
+        return slice(NBS * b, NBS * b + NBS)
+
+    def state_index(self, name: str) -> int:
+        return self.state_names.index(name)
+
+    def owner_of_state(self, i: int) -> str:
+        """Body or element owning state i (for error messages)."""
+        if i < NBS * self.nb:
+            return f"body {self.body_names[i // NBS]}"
+        for e in self.elements:
+            if e.states.start <= i < e.states.stop:
+                return f"element {e.name}"
+        return f"state {i}"
+
+    def culprit(self, t: float, y: np.ndarray, i: int) -> str:
+        """The element most likely responsible for a failure at state i: the state's element, or the
+        element on that body with the largest force output."""
+        if i >= NBS * self.nb:
+            return self.owner_of_state(i).removeprefix("element ")
+        b = i // NBS
+        try:
+            eo = self.element_outputs(t, y)
+        except Exception:  # the state may be beyond repair
+            eo = np.zeros(self.n_out)
+        best, val = None, -1.0
+        for e in self.elements:
+            if b in e.bodies:
+                v = float(np.nanmax(np.abs(eo[e.outputs]))) if e.outputs.stop > e.outputs.start else 0.0
+                if not np.isfinite(v):
+                    v = np.inf
+                if v > val:
+                    best, val = e.name, v
+        return best or f"body {self.body_names[b]}"
+
+
+def _pose(body) -> tuple[np.ndarray, np.ndarray]:
+    R0 = body.orientation.matrix() if body.orientation is not None else np.eye(3)
+    return np.asarray(body.com, float), R0
+
+
+def _colour(pattern: np.ndarray):
+    """Greedy colouring of columns so that no two columns of one colour share a row."""
+    n = pattern.shape[0]
+    rows_of = [np.flatnonzero(pattern[:, j]) for j in range(n)]
+    colour = -np.ones(n, dtype=np.int64)
+    used_rows: list[np.ndarray] = []
+    order = np.argsort([-len(r) for r in rows_of], kind="stable")
+    for j in order:
+        for c, mask in enumerate(used_rows):
+            if not mask[rows_of[j]].any():
+                colour[j] = c
+                mask[rows_of[j]] = True
+                break
+        else:
+            m = np.zeros(n, dtype=bool)
+            m[rows_of[j]] = True
+            used_rows.append(m)
+            colour[j] = len(used_rows) - 1
+    ncol = len(used_rows)
+    cidx = np.concatenate([np.flatnonzero(colour == c) for c in range(ncol)]).astype(np.int64)
+    cptr = np.zeros(ncol + 1, dtype=np.int64)
+    cptr[1:] = np.cumsum([np.count_nonzero(colour == c) for c in range(ncol)])
+    rptr = np.zeros(n + 1, dtype=np.int64)
+    rptr[1:] = np.cumsum([len(r) for r in rows_of])
+    ridx = np.concatenate(rows_of).astype(np.int64) if n else np.zeros(0, np.int64)
+    return cptr, cidx, rptr, ridx
+
+
+def model_hash(model: Model) -> str:
+    return hashlib.sha256(json.dumps(model.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()
+
+
+def compile_model(model: Model, file: str | None = None) -> CompiledModel:
+    """Compile a validated model description."""
+    body_names = list(model.bodies)
+    nb = len(body_names)
+    bidx = {name: k for k, name in enumerate(body_names)}
+    bidx[GROUND] = nb
+    poses = {name: _pose(b) for name, b in model.bodies.items()}
+    poses[GROUND] = (np.zeros(3), np.eye(3))
+
+    bp = np.zeros((max(nb, 1), NBP))
+    y0b = np.zeros(NBS * nb)
+    state_names: list[str] = []
+    for k, (name, b) in enumerate(model.bodies.items()):
+        c, R0 = poses[name]
+        Jm = b.inertia_matrix()
+        bp[k, 0] = b.mass
+        bp[k, 1:10] = Jm.ravel()
+        bp[k, 10:19] = np.linalg.inv(Jm).ravel()
+        o = NBS * k
+        y0b[o:o + 3] = c
+        y0b[o + 3:o + 7] = matrix_to_quat(R0)
+        y0b[o + 7:o + 10] = b.velocity
+        y0b[o + 10:o + 13] = b.angular_velocity
+        state_names += [f"{name}.{s}" for s in BODY_STATE_NAMES]
+
+    input_names = list(model.inputs)
+    iidx = {n: k for k, n in enumerate(input_names)}
+    si, sp, stab = pack_signals(model.inputs, file)
+
+    # pack elements family by family
+    fams = list(families().values())
+    by_family: dict[str, list[tuple[str, object]]] = {f.name: [] for f in fams}
+    for ename, spec in model.elements.items():
+        by_family[family_of(spec.type).name].append((ename, spec))
+    ip_rows, fp_rows, rng = [], [], np.zeros((len(fams), 2), dtype=np.int64)
+    tab: list[float] = []
+    infos: list[ElementInfo] = []
+    y0z: list[float] = []
+    sc_z: list[float] = []
+    typ_z: list[float] = []
+    n_state = NBS * nb
+    n_out = 0
+    out_names_all: list[str] = []
+    out_units_all: list[str] = []
+    for fk, fam in enumerate(fams):
+        rng[fk, 0] = len(ip_rows)
+        for ename, spec in by_family[fam.name]:
+            ctx = PackContext(model, bidx, poses, iidx, ename)
+            try:
+                pk = fam.pack(spec, ctx)
+            except ModelError as exc:
+                if exc.file is None:
+                    exc.file = file
+                raise
+            bi, bj = bidx[spec.i], bidx[spec.j]
+            if bi == bj:
+                raise ModelError(f"element connects body {spec.i!r} to itself", file=file,
+                                 field=f"elements.{ename}")
+            ip_f = list(pk.ip)
+            for slot in pk.tab_slots:
+                ip_f[slot] += len(tab)
+            tab += pk.tab
+            if len(ip_f) != fam.n_ip or len(pk.fp) != fam.n_fp:
+                raise RuntimeError(f"family {fam.name} packed {len(ip_f)}/{len(pk.fp)} parameters, "
+                                   f"declared {fam.n_ip}/{fam.n_fp}")
+            ip_rows.append([bi, bj, n_state, n_out] + ip_f)
+            fp_rows.append(list(pk.fp))
+            infos.append(ElementInfo(ename, fam.name, (bi, bj), slice(n_state, n_state + pk.n_states),
+                                     slice(n_out, n_out + len(pk.outputs)), list(pk.outputs), pk.nonsmooth))
+            state_names += [f"{ename}.{s}" for s in pk.state_names]
+            y0z += list(pk.y0) if pk.y0 else [0.0] * pk.n_states
+            sc_z += [1e-8] * pk.n_states
+            typ_z += [1.0] * pk.n_states
+            out_names_all += [f"{ename}.{o}" for o in pk.outputs]
+            out_units_all += list(pk.output_units)
+            n_state += pk.n_states
+            n_out += len(pk.outputs)
+        rng[fk, 1] = len(ip_rows)
+    wi = max([N_COMMON] + [len(r) for r in ip_rows])
+    wf = max([1] + [len(r) for r in fp_rows])
+    ip = np.zeros((len(ip_rows), wi), dtype=np.int64)
+    fp = np.zeros((len(fp_rows), wf))
+    for k, (ri, rf) in enumerate(zip(ip_rows, fp_rows)):
+        ip[k, :len(ri)] = ri
+        fp[k, :len(rf)] = rf
+    n = n_state
+    y0 = np.concatenate([y0b, np.asarray(y0z, float)])
+    M = (nb, bp, np.asarray(model.gravity, float), ip, fp, np.asarray(tab + [0.0]), rng, si, sp, stab)
+
+    # sparsity
+    pat = np.zeros((n, n), dtype=bool)
+    for b in range(nb):
+        pat[NBS * b:NBS * b + NBS, NBS * b:NBS * b + NBS] = True
+    for e in infos:
+        cols = [np.arange(NBS * b, NBS * b + NBS) for b in e.bodies if b < nb]
+        cols.append(np.arange(e.states.start, e.states.stop))
+        cols = np.concatenate(cols)
+        rows = [np.arange(NBS * b + 7, NBS * b + NBS) for b in e.bodies if b < nb]
+        rows.append(np.arange(e.states.start, e.states.stop))
+        rows = np.concatenate(rows)
+        pat[np.ix_(rows, cols)] = True
+    cptr, cidx, rptr, ridx = _colour(pat)
+
+    names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
+    sc = np.concatenate([np.tile(_BODY_SC, nb), np.asarray(sc_z, float)])
+    typ = np.concatenate([np.tile(_BODY_TYP, nb), np.asarray(typ_z, float)])
+    return CompiledModel(model=model, file=file, nb=nb, body_names=body_names, n=n, state_names=state_names,
+                         y0=y0, M=M, input_names=input_names,
+                         input_units=[model.inputs[k].dimension for k in input_names], elements=infos,
+                         channel_names=names, channel_units=units, chi=chi, chf=chf, pattern=pat, cptr=cptr,
+                         cidx=cidx, rptr=rptr, ridx=ridx, typ=typ, sc=sc, n_out=n_out,
+                         model_hash=model_hash(model))
+
+
+_QUNITS = {"pos": "m", "vel": "m/s", "acc": "m/s^2", "angvel": "rad/s", "angacc": "rad/s^2"}
+_QKIND = {"pos": 0, "vel": 1, "acc": 2, "angvel": 3, "angacc": 4}
+
+
+def _channels(model, bidx, poses, infos, out_names, out_units, file):
+    """Sensor channel table: chi (kind, body, body2, frame, index, 0), chf (s1, s2, direction)."""
+    names, units, chi, chf = [], [], [], []
+
+    def point(ref, sname):
+        if isinstance(ref, str):
+            body, _, marker = ref.partition(".")
+            b = model.bodies.get(body)
+            if b is None or marker not in b.markers:
+                raise ModelError(f"unknown marker {ref!r}", file=file, field=f"sensors.{sname}.point")
+            return np.asarray(b.markers[marker].position, float)
+        return np.asarray(ref, float)
+
+    def local(body, p):
+        c, R0 = poses[body]
+        return R0.T @ (p - c)
+
+    for sname, s in model.sensors.items():
+        if isinstance(s, MarkerSensor):
+            sl = local(s.body, point(s.point, sname))
+            dirs = dict(AXES)
+            dirs.update({k: tuple(np.asarray(v) / np.linalg.norm(v)) for k, v in s.directions.items()})
+            for q in s.quantities:
+                for dn, d in dirs.items():
+                    names.append(f"{sname}.{q}_{dn}")
+                    units.append(_QUNITS[q])
+                    chi.append([_QKIND[q], bidx[s.body], 0, 1 if s.frame == "body" else 0, 0, 0])
+                    chf.append([*sl, 0, 0, 0, *d])
+        elif isinstance(s, RelativeSensor):
+            si_ = local(s.i, point(s.point_i, sname))
+            sj_ = local(s.j, point(s.point_j, sname))
+            for q, kind, unit in (("disp", 5, "m"), ("vel", 6, "m/s")):
+                for dn, d in AXES.items():
+                    names.append(f"{sname}.{q}_{dn}")
+                    units.append(unit)
+                    chi.append([kind, bidx[s.i], bidx[s.j], 1 if s.frame == "i" else 0, 0, 0])
+                    chf.append([*si_, *sj_, *d])
+        elif isinstance(s, ElementSensor):
+            e = next(x for x in infos if x.name == s.element)
+            for k, oname in enumerate(e.output_names):
+                names.append(f"{sname}.{oname}")
+                units.append(out_units[e.outputs.start + k])
+                chi.append([7, 0, 0, 0, e.outputs.start + k, 0])
+                chf.append([0.0] * 9)
+        elif isinstance(s, BodySensor):
+            b = bidx[s.body]
+            for q, kind in (("pos", 0), ("vel", 1)):
+                for dn, d in AXES.items():
+                    names.append(f"{sname}.{q}_{dn}")
+                    units.append(_QUNITS[q])
+                    chi.append([kind, b, 0, 0, 0, 0])
+                    chf.append([0, 0, 0, 0, 0, 0, *d])
+            for k, q in enumerate(("roll", "pitch", "yaw")):
+                names.append(f"{sname}.{q}")
+                units.append("rad")
+                chi.append([9, b, 0, 0, k, 0])
+                chf.append([0.0] * 9)
+            for dn, d in AXES.items():
+                names.append(f"{sname}.angvel_{dn}")
+                units.append("rad/s")
+                chi.append([3, b, 0, 1, 0, 0])
+                chf.append([0, 0, 0, 0, 0, 0, *d])
+    chi_a = np.asarray(chi, dtype=np.int64).reshape(-1, 6)
+    chf_a = np.asarray(chf, dtype=float).reshape(-1, 9)
+    return names, units, chi_a, chf_a

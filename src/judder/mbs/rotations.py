@@ -1,0 +1,183 @@
+"""Rotations: unit quaternions (w, x, y, z), rotation vectors and their tangent maps.
+
+Conventions: a body's quaternion q maps body to ground coordinates, ``v_ground = R(q) v_body``;
+the angular velocity ``w`` is in the body frame, so ``dq/dt = 0.5 * q * (0, w)``.
+All kernels are Numba-compiled without caching (they are linked into the cached model code).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(inline="always")
+def quat_to_matrix(q0, q1, q2, q3, R):
+    """Rotation matrix of a quaternion (normalised on the fly: FD Jacobians perturb |q|)."""
+    n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    w, x, y, z = q0 / n, q1 / n, q2 / n, q3 / n
+    R[0, 0] = 1 - 2 * (y * y + z * z)
+    R[0, 1] = 2 * (x * y - w * z)
+    R[0, 2] = 2 * (x * z + w * y)
+    R[1, 0] = 2 * (x * y + w * z)
+    R[1, 1] = 1 - 2 * (x * x + z * z)
+    R[1, 2] = 2 * (y * z - w * x)
+    R[2, 0] = 2 * (x * z - w * y)
+    R[2, 1] = 2 * (y * z + w * x)
+    R[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@njit(cache=False)
+def quat_mul(a, b):
+    return np.array([
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]])
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """Quaternion (w, x, y, z), w >= 0, of a rotation matrix (Shepperd's method for stability)."""
+    R = np.asarray(R, dtype=float)
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        q = np.array([0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s])
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(max(1.0 + R[i, i] - R[j, j] - R[k, k], 1e-300))
+        q = np.empty(4)
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q /= np.linalg.norm(q)
+    return q if q[0] >= 0 else -q
+
+
+def quat_matrix(q) -> np.ndarray:
+    R = np.empty((3, 3))
+    quat_to_matrix(q[0], q[1], q[2], q[3], R)
+    return R
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """ISO 8855 Tait-Bryan angles: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def matrix_rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """Inverse of ``rpy_matrix`` (pitch in [-pi/2, pi/2])."""
+    pitch = -math.asin(max(-1.0, min(1.0, R[2, 0])))
+    roll = math.atan2(R[2, 1], R[2, 2])
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    return roll, pitch, yaw
+
+
+def frame_from_axes(z_axis, x_axis=None) -> np.ndarray:
+    """Frame (columns x, y, z) with the given z axis; x is ``x_axis`` made orthogonal to z, or the
+    ground axis least aligned with z."""
+    if z_axis is None:
+        z = np.array([0.0, 0.0, 1.0])
+    else:
+        z = np.asarray(z_axis, float) / np.linalg.norm(z_axis)
+    if x_axis is None:
+        trial = np.eye(3)[int(np.argmin(np.abs(z)))]
+    else:
+        trial = np.asarray(x_axis, float)
+    x = trial - z * (trial @ z)
+    if np.linalg.norm(x) < 1e-9:
+        raise ValueError("x_axis is parallel to z_axis")
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+@njit(inline="always")
+def rotvec_from_matrix(R, out):
+    """Rotation vector (axis * angle, |angle| <= pi) of a rotation matrix."""
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    c = min(1.0, max(-1.0, c))
+    th = math.acos(c)
+    vx = R[2, 1] - R[1, 2]
+    vy = R[0, 2] - R[2, 0]
+    vz = R[1, 0] - R[0, 1]
+    if th < 1e-6:
+        f = 0.5 + th * th / 12.0
+    elif th > math.pi - 1e-6:
+        # near pi: axis from the symmetric part
+        f = 0.0
+    else:
+        f = 0.5 * th / math.sin(th)
+    if f > 0.0:
+        out[0] = f * vx
+        out[1] = f * vy
+        out[2] = f * vz
+    else:
+        d0 = math.sqrt(max(0.0, 0.5 * (R[0, 0] + 1.0)))
+        d1 = math.sqrt(max(0.0, 0.5 * (R[1, 1] + 1.0)))
+        d2 = math.sqrt(max(0.0, 0.5 * (R[2, 2] + 1.0)))
+        if vx < 0:
+            d0 = -d0
+        if vy < 0:
+            d1 = -d1
+        if vz < 0:
+            d2 = -d2
+        out[0] = th * d0
+        out[1] = th * d1
+        out[2] = th * d2
+
+
+@njit(inline="always")
+def jr_inv_T_apply(th0, th1, th2, m, out):
+    """out = J_r(theta)^{-T} m, with J_r the right Jacobian of SO(3).
+
+    A potential V(theta) of the relative rotation vector gives the torque J_r^{-T} dV/dtheta about the
+    body-fixed virtual rotation; using dV/dtheta directly would not conserve energy at finite angles.
+    J_r^{-1} = I + 1/2 [th]x + c [th]x^2, so J_r^{-T} = I - 1/2 [th]x + c [th]x^2.
+    """
+    t2 = th0 * th0 + th1 * th1 + th2 * th2
+    if t2 < 1e-8:
+        c = 1.0 / 12.0 + t2 / 720.0
+    else:
+        t = math.sqrt(t2)
+        c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
+    # th x m
+    a0 = th1 * m[2] - th2 * m[1]
+    a1 = th2 * m[0] - th0 * m[2]
+    a2 = th0 * m[1] - th1 * m[0]
+    # th x (th x m)
+    b0 = th1 * a2 - th2 * a1
+    b1 = th2 * a0 - th0 * a2
+    b2 = th0 * a1 - th1 * a0
+    out[0] = m[0] - 0.5 * a0 + c * b0
+    out[1] = m[1] - 0.5 * a1 + c * b1
+    out[2] = m[2] - 0.5 * a2 + c * b2
+
+
+@njit(inline="always")
+def jr_inv_apply(th0, th1, th2, w, out):
+    """out = J_r(theta)^{-1} w: rate of the rotation vector from the body-fixed relative angular velocity."""
+    t2 = th0 * th0 + th1 * th1 + th2 * th2
+    if t2 < 1e-8:
+        c = 1.0 / 12.0 + t2 / 720.0
+    else:
+        t = math.sqrt(t2)
+        c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
+    a0 = th1 * w[2] - th2 * w[1]
+    a1 = th2 * w[0] - th0 * w[2]
+    a2 = th0 * w[1] - th1 * w[0]
+    b0 = th1 * a2 - th2 * a1
+    b1 = th2 * a0 - th0 * a2
+    b2 = th0 * a1 - th1 * a0
+    out[0] = w[0] + 0.5 * a0 + c * b0
+    out[1] = w[1] + 0.5 * a1 + c * b1
+    out[2] = w[2] + 0.5 * a2 + c * b2

@@ -1,0 +1,277 @@
+"""The model description: pydantic v2 schema of a multibody vehicle model, all values in SI.
+
+A model has bodies (with markers), named inputs with default signals, force elements (a union over
+the element families registered in ``judder.elements.registry``, discriminated by ``type``) and
+sensors. Points are given in ground coordinates at the design (initial) pose, as on a hardpoint
+sheet; a point may also be written ``"body.marker"``. The same objects can be built from Python.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from judder.model.quantity import AngVel3, Dir3, Mass, Point3, Q, V3, Vel3
+
+GROUND = "ground"
+
+
+class Strict(BaseModel):
+    """Base of every schema object: unknown keys are errors, values are re-validated on assignment."""
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Orientation(Strict):
+    """A frame's axes in ground coordinates: roll-pitch-yaw angles (ISO 8855, R = Rz(yaw) Ry(pitch)
+    Rx(roll)) or a z axis with an optional x axis (projected to be orthogonal)."""
+    rpy: V3("angle") | None = None
+    z_axis: Dir3 | None = None
+    x_axis: Dir3 | None = None
+
+    @model_validator(mode="after")
+    def _one_way(self):
+        if self.rpy is not None and (self.z_axis is not None or self.x_axis is not None):
+            raise ValueError("give either rpy or z_axis/x_axis, not both")
+        for name in ("z_axis", "x_axis"):
+            v = getattr(self, name)
+            if v is not None and np.linalg.norm(v) < 1e-12:
+                raise ValueError(f"{name} must not be the zero vector")
+        return self
+
+    def matrix(self) -> np.ndarray:
+        """Rotation matrix whose columns are the frame's axes in ground."""
+        from judder.mbs.rotations import frame_from_axes, rpy_matrix
+        if self.rpy is not None:
+            return rpy_matrix(*self.rpy)
+        if self.z_axis is not None or self.x_axis is not None:
+            return frame_from_axes(self.z_axis, self.x_axis)
+        return np.eye(3)
+
+
+PointRef = Union[Point3, str]
+"""A point: ``[x, y, z]`` in ground at the design pose, or ``"body.marker"``."""
+
+
+class Marker(Strict):
+    position: Point3
+    orientation: Orientation | None = None
+
+
+def _inertia_matrix(v: Any) -> np.ndarray:
+    from judder.units import to_si
+    a = np.asarray(v, dtype=object)
+    if a.shape == (3,):
+        m = np.diag([to_si(x, "inertia") for x in a])
+    elif a.shape == (6,):  # Ixx, Iyy, Izz, Ixy, Ixz, Iyz (products as entries of the tensor)
+        ixx, iyy, izz, ixy, ixz, iyz = (to_si(x, "inertia") for x in a)
+        m = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    elif a.shape == (3, 3):
+        m = np.array([[to_si(x, "inertia") for x in row] for row in a])
+    else:
+        raise ValueError("inertia must be [Ixx, Iyy, Izz], [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] or a 3x3 matrix")
+    return m
+
+
+class Body(Strict):
+    """A rigid body. ``com`` is the centre of mass in ground at the design pose; ``inertia`` is about the
+    centre of mass in the body axes (``orientation``, default aligned with ground)."""
+    mass: Mass
+    inertia: Any
+    com: Point3
+    orientation: Orientation | None = None
+    velocity: Vel3 = (0.0, 0.0, 0.0)
+    angular_velocity: AngVel3 = (0.0, 0.0, 0.0)
+    markers: dict[str, Marker] = Field(default_factory=dict)
+
+    @field_validator("mass")
+    @classmethod
+    def _positive_mass(cls, m):
+        if not m > 0:
+            raise ValueError(f"mass must be positive, got {m} kg")
+        return m
+
+    @field_validator("inertia")
+    @classmethod
+    def _inertia(cls, v):
+        from judder.errors import ModelError
+        try:
+            m = _inertia_matrix(v)
+        except ModelError as exc:
+            raise ValueError(exc.reason) from None
+        except (TypeError, ValueError) as exc:
+            raise ValueError(str(exc)) from None
+        if not np.allclose(m, m.T, rtol=1e-12, atol=1e-15):
+            raise ValueError("inertia tensor must be symmetric")
+        ev = np.linalg.eigvalsh(m)
+        if ev.min() <= 0:
+            raise ValueError(f"inertia tensor must be positive definite (eigenvalues {ev.tolist()})")
+        s = np.sort(ev)
+        if s[2] > s[0] + s[1] + 1e-9 * s[2]:
+            raise ValueError(f"principal moments {s.tolist()} violate the triangle inequality")
+        return m.tolist()
+
+    def inertia_matrix(self) -> np.ndarray:
+        return np.asarray(self.inertia, dtype=float)
+
+
+# --- signals: time histories of inputs ------------------------------------------------------------
+class ConstantSignal(Strict):
+    type: Literal["constant"] = "constant"
+    value: Any = 0.0
+
+
+class SineSignal(Strict):
+    type: Literal["sine"]
+    amplitude: Any
+    frequency: Q("frequency")
+    phase: Q("angle") = 0.0
+    offset: Any = 0.0
+    start: Q("time") = 0.0
+
+
+class StepSignal(Strict):
+    type: Literal["step"]
+    time: Q("time")
+    before: Any = 0.0
+    after: Any
+    rise: Q("time") = 0.0
+
+
+class TableSignal(Strict):
+    """Piecewise linear in time, held constant outside the table."""
+    type: Literal["table"]
+    t: list[Q("time")]
+    values: list[Any]
+
+    @model_validator(mode="after")
+    def _check(self):
+        if len(self.t) != len(self.values) or len(self.t) < 2:
+            raise ValueError("t and values must have the same length (at least 2)")
+        if np.any(np.diff(self.t) <= 0):
+            raise ValueError("t must be strictly increasing")
+        return self
+
+
+class ChirpSignal(Strict):
+    """Linear sine sweep from f0 to f1 over [start, start + duration]."""
+    type: Literal["chirp"]
+    amplitude: Any
+    f0: Q("frequency")
+    f1: Q("frequency")
+    duration: Q("time")
+    start: Q("time") = 0.0
+
+
+Signal = Annotated[Union[ConstantSignal, SineSignal, StepSignal, TableSignal, ChirpSignal],
+                   Field(discriminator="type")]
+
+
+class Input(Strict):
+    """A named model input ``u``: road height at a wheel, a brake torque command, ... Its ``signal`` is
+    the default time history; linearisation perturbs it."""
+    dimension: str = "dimensionless"
+    signal: Signal = Field(default_factory=ConstantSignal)
+
+    @field_validator("dimension")
+    @classmethod
+    def _dim(cls, d):
+        from judder.units import SI_UNITS
+        if d not in SI_UNITS:
+            raise ValueError(f"unknown dimension {d!r}; one of {sorted(SI_UNITS)}")
+        return d
+
+
+# --- sensors --------------------------------------------------------------------------------------
+MarkerQuantity = Literal["pos", "vel", "acc", "angvel", "angacc"]
+
+
+class MarkerSensor(Strict):
+    """Kinematics of a point on a body. ``frame``: components in ground or in the body axes.
+    ``directions`` adds named projections, e.g. ``{lat: [0, 1, 0]}`` gives ``acc_lat``."""
+    type: Literal["marker"]
+    body: str
+    point: PointRef
+    frame: Literal["ground", "body"] = "ground"
+    quantities: list[MarkerQuantity] = Field(default_factory=lambda: ["pos", "vel", "acc"])
+    directions: dict[str, Dir3] = Field(default_factory=dict)
+
+
+class RelativeSensor(Strict):
+    """Displacement and velocity of point ``point_j`` on ``j`` relative to ``point_i`` on ``i``, in the
+    ground axes or in ``i``'s axes."""
+    type: Literal["relative"]
+    i: str
+    j: str
+    point_i: PointRef
+    point_j: PointRef
+    frame: Literal["ground", "i"] = "ground"
+
+
+class ElementSensor(Strict):
+    """The outputs of a force element (forces, deflections; see each family's ``outputs``)."""
+    type: Literal["element"]
+    element: str
+
+
+class BodySensor(Strict):
+    """Euler-free body state: position of the centre of mass, roll/pitch/yaw angles, velocities."""
+    type: Literal["body"]
+    body: str
+
+
+Sensor = Annotated[Union[MarkerSensor, RelativeSensor, ElementSensor, BodySensor],
+                   Field(discriminator="type")]
+
+
+class SimulationSettings(Strict):
+    t_end: Q("time") = 1.0
+    step: Q("time") = 5e-4
+    output_rate: Q("frequency") = 1000.0
+    method: Literal["bdf2", "bdf1", "radau", "bdf"] = "bdf2"
+
+
+def _element_union():
+    from judder.elements.registry import families
+    schemas = tuple(f.schema for f in families().values())
+    return Annotated[Union[schemas], Field(discriminator="type")]  # type: ignore[valid-type]
+
+
+ElementSpec = _element_union()
+
+
+class Model(Strict):
+    """A complete model description (SI units throughout)."""
+    name: str = "model"
+    description: str = ""
+    gravity: V3("acceleration") = (0.0, 0.0, -9.80665)
+    bodies: dict[str, Body]
+    inputs: dict[str, Input] = Field(default_factory=dict)
+    elements: dict[str, ElementSpec] = Field(default_factory=dict)
+    sensors: dict[str, Sensor] = Field(default_factory=dict)
+    parameters: dict[str, Any] = Field(default_factory=dict)
+    simulation: SimulationSettings = Field(default_factory=SimulationSettings)
+
+    @model_validator(mode="after")
+    def _references(self):
+        names = set(self.bodies)
+        if GROUND in names:
+            raise ValueError(f"'{GROUND}' is reserved for the fixed frame; rename that body")
+        known = names | {GROUND}
+        for ename, e in self.elements.items():
+            for attr in ("i", "j", "body"):
+                b = getattr(e, attr, None)
+                if isinstance(b, str) and b not in known:
+                    raise ValueError(f"elements.{ename}.{attr}: unknown body {b!r}")
+            for inp in getattr(e, "input_refs", lambda: [])():
+                if inp not in self.inputs:
+                    raise ValueError(f"elements.{ename}: unknown input {inp!r}")
+        for sname, s in self.sensors.items():
+            for attr in ("body", "i", "j"):
+                b = getattr(s, attr, None)
+                if isinstance(b, str) and b not in known:
+                    raise ValueError(f"sensors.{sname}.{attr}: unknown body {b!r}")
+            if isinstance(s, ElementSensor) and s.element not in self.elements:
+                raise ValueError(f"sensors.{sname}.element: unknown element {s.element!r}")
+        return self
