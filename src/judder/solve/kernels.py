@@ -201,8 +201,8 @@ def sensors_eval(t, y, M, W, du, ydot, chi, chf, out):
 
 
 @njit(cache=True)
-def integrate(t0, y0, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, chi, chf, iopt, fopt,
-              out, yout, stats):
+def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, chi,
+              chf, iopt, fopt, out, yout, stats):
     """Fixed-step BDF2 (variable-coefficient after step reductions; BDF1 for the first step or with
     ``order`` = 1) from (t0, y0), sampling the sensors at each ``t_out``.
 
@@ -214,32 +214,30 @@ def integrate(t0, y0, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, ch
     ``stats``: steps, rhs calls, Jacobians, factorisations, Newton failures, step reductions,
     [6] status, [7] index of the worst state at failure. Returns the time reached.
     """
-    n = y0.shape[0]
+    n = yn.shape[0]
     nb = M[0]
     maxit = iopt[0]
     maxhalf = iopt[1]
     jac_age_max = iopt[2]
     rtol = fopt[0]
     du = np.zeros(0)
-    yn = y0.copy()
-    ynm1 = y0.copy()
-    hnm1 = 0.0
+    hnm1 = hist[0]
     y = np.empty(n)
     f = np.empty(n)
     r = np.empty(n)
     a = np.empty(n)
-    J = np.empty((n, n))
-    G = np.empty((n, n))
-    piv = np.zeros(n, dtype=np.int64)
     ydot = np.empty(n)
     t = t0
-    f_eval(t, yn, M, W, du, f)
-    fd_jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, J)
-    stats[1] += 1 + cptr.shape[0] - 1
-    stats[2] += 1
     jac_age = 0
-    beta_f = -1.0
-    hcur = h
+    if hist[1] == 0.0:
+        f_eval(t, yn, M, W, du, f)
+        fd_jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, J)
+        stats[1] += cptr.shape[0]
+        stats[2] += 1
+        hist[1] = 1.0
+        hist[2] = -1.0
+    beta_f = hist[2]
+    hcur = hist[3] if hist[3] > 0.0 else h
     k_out = 0
     if t_out.shape[0] > 0 and t_out[0] <= t0 + 1e-12:
         sensors_eval(t0, yn, M, W, du, ydot, chi, chf, out[0])
@@ -268,13 +266,14 @@ def integrate(t0, y0, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, ch
                     for i in range(n):
                         a[i] = yn[i]
                         y[i] = yn[i]
-                if beta != beta_f:
+                if abs(beta - beta_f) > 1e-9 * beta:  # rounding of the last sub-step must not refactor
                     for i in range(n):
                         for j in range(n):
                             G[i, j] = -beta * J[i, j]
                         G[i, i] += 1.0
                     if not lu_factor(G, piv):
                         stats[6] = 1
+                        hist[2] = -1.0
                         return t
                     beta_f = beta
                     stats[3] += 1
@@ -361,4 +360,7 @@ def integrate(t0, y0, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, ch
         else:
             yout[0, :] = yn
     stats[6] = 0
+    hist[0] = hnm1
+    hist[2] = beta_f
+    hist[3] = hcur
     return t

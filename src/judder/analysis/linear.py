@@ -1,0 +1,100 @@
+"""Eigenmodes and frequency responses of a LinearModel.
+
+Modes: eigenvalues of A, undamped natural frequency |lambda| / 2 pi, damping ratio -Re(lambda) /
+|lambda|, and the mode's kinetic-energy distribution over bodies and directions (from the velocity
+part of the eigenvector), which names it: "chassis z", "wheel_fl rx". FRFs:
+H(jw) = C (jw I - A)^-1 B + D, through the eigen-decomposition when it is well conditioned (cost
+independent of the number of frequencies), by direct solves otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from judder.solve.linearize import LinearModel
+
+DIRS = ["x", "y", "z", "rx", "ry", "rz"]
+
+
+@dataclass
+class Mode:
+    index: int
+    eigenvalue: complex
+    frequency_hz: float          # undamped natural frequency
+    damped_frequency_hz: float
+    damping_ratio: float
+    body: str                    # dominant body
+    direction: str               # dominant direction of that body
+    share: float                 # its share of the mode's kinetic energy
+    participation: dict          # body -> {direction: share}
+
+    @property
+    def label(self) -> str:
+        return f"{self.body} {self.direction}"
+
+    def to_dict(self) -> dict:
+        return {"index": self.index, "frequency_hz": self.frequency_hz,
+                "damped_frequency_hz": self.damped_frequency_hz, "damping_ratio": self.damping_ratio,
+                "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag], "body": self.body,
+                "direction": self.direction, "share": self.share, "participation": self.participation}
+
+
+def modes(lin: LinearModel, f_max: float | None = None, f_min: float = 0.0, oscillatory_only: bool = True,
+          min_share: float = 0.01) -> list[Mode]:
+    """Modes sorted by frequency; one per complex-conjugate pair (Im > 0)."""
+    lam, V = linalg.eig(lin.A)
+    nb = lin.nb
+    out: list[Mode] = []
+    for k in np.argsort(np.abs(lam)):
+        l = lam[k]
+        if oscillatory_only and l.imag <= 1e-9 * max(1.0, abs(l)):
+            continue
+        if l.imag < 0:
+            continue
+        fn = abs(l) / (2 * np.pi)
+        if fn < f_min or (f_max is not None and fn > f_max):
+            continue
+        v = V[:, k]
+        vel = v[6 * nb:12 * nb].reshape(nb, 6)
+        e = np.zeros((nb, 6))
+        for b in range(nb):
+            e[b, :3] = lin.masses[b] * np.abs(vel[b, :3]) ** 2
+            Jd = np.diag(lin.inertias[b])
+            e[b, 3:] = Jd * np.abs(vel[b, 3:]) ** 2
+        tot = e.sum()
+        if tot <= 0:
+            continue
+        e /= tot
+        b, d = np.unravel_index(int(np.argmax(e)), e.shape)
+        part = {lin.body_names[i]: {DIRS[j]: round(float(e[i, j]), 4) for j in range(6) if e[i, j] >= min_share}
+                for i in range(nb) if e[i].sum() >= min_share}
+        out.append(Mode(index=len(out), eigenvalue=complex(l), frequency_hz=float(fn),
+                        damped_frequency_hz=float(abs(l.imag) / (2 * np.pi)),
+                        damping_ratio=float(-l.real / abs(l)) if abs(l) > 0 else 0.0,
+                        body=lin.body_names[b], direction=DIRS[d], share=float(e[b, d]), participation=part))
+    return out
+
+
+def frf(lin: LinearModel, freqs_hz: np.ndarray, inputs: list[str] | None = None,
+        outputs: list[str] | None = None) -> np.ndarray:
+    """Complex H[f, output, input] at the given frequencies (Hz)."""
+    ii = [lin.input_names.index(x) for x in (inputs or lin.input_names)]
+    oi = [lin.output_names.index(x) for x in (outputs or lin.output_names)]
+    A, B, C, D = lin.A, lin.B[:, ii], lin.C[oi], lin.D[np.ix_(oi, ii)]
+    w = 2j * np.pi * np.asarray(freqs_hz, float)
+    lam, V = linalg.eig(A)
+    cond = np.linalg.cond(V)
+    H = np.empty((len(w), len(oi), len(ii)), dtype=complex)
+    if np.isfinite(cond) and cond < 1e8:
+        CV = C @ V
+        VB = linalg.solve(V, B.astype(complex))
+        for k, wk in enumerate(w):
+            H[k] = (CV / (wk - lam)) @ VB + D
+    else:
+        n = A.shape[0]
+        for k, wk in enumerate(w):
+            H[k] = C @ linalg.solve(wk * np.eye(n) - A, B) + D
+    return H

@@ -1,0 +1,177 @@
+"""Time simulation: ``simulate(model, t_end=..., step=...)`` -> Result.
+
+Methods: ``bdf2`` (default; fixed step, L-stable, damps the spurious high-frequency modes of stiff
+joint bushings, whole loop compiled), ``bdf1`` (implicit Euler, same loop), and the adaptive
+references ``radau`` / ``bdf`` (scipy ``solve_ivp`` on the same compiled right-hand side and
+Jacobian; slower, for checking).
+"""
+
+from __future__ import annotations
+
+import sys
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from judder.errors import ModelError, SimulationError
+from judder.mbs.compile import CompiledModel, compile_model
+from judder.model.schema import Model
+
+
+@dataclass
+class SolverOptions:
+    max_newton: int = 8
+    max_halvings: int = 12
+    jacobian_max_age: int = 2000
+    rtol: float = 1e-6
+    chunk: float = 0.25          # simulated seconds per compiled call (progress updates between)
+    extra: dict = field(default_factory=dict)
+
+
+def _as_compiled(model) -> CompiledModel:
+    if isinstance(model, CompiledModel):
+        return model
+    if isinstance(model, Model):
+        return compile_model(model)
+    raise TypeError(f"expected a Model or CompiledModel, got {type(model).__name__}")
+
+
+def output_times(t0: float, t_end: float, step: float, output_rate: float) -> tuple[np.ndarray, float]:
+    """Output instants on a grid that is a whole number of steps; returns (times, adjusted step)."""
+    if not step > 0:
+        raise ModelError(f"step must be positive, got {step}", field="simulation.step")
+    if not t_end > t0:
+        raise ModelError(f"t_end ({t_end}) must be after the start time ({t0})", field="simulation.t_end")
+    if not output_rate > 0:
+        raise ModelError(f"output_rate must be positive, got {output_rate}", field="simulation.output_rate")
+    dt_out = 1.0 / output_rate
+    nsub = max(1, int(round(dt_out / step)))
+    h = dt_out / nsub
+    n = int(np.floor((t_end - t0) / dt_out + 1e-9))
+    return t0 + dt_out * np.arange(n + 1), h
+
+
+def simulate(model, t_end: float | None = None, step: float | None = None, output_rate: float | None = None,
+             method: str | None = None, t0: float = 0.0, y0: np.ndarray | None = None,
+             options: SolverOptions | None = None, progress: bool | None = None, store_states: bool = False,
+             metadata: dict | None = None):
+    """Simulate ``model`` (a Model or CompiledModel) and return a ``judder.results.Result``.
+
+    Defaults come from the model's ``simulation`` settings. ``y0`` defaults to the model's initial
+    state (use ``judder.solve.statics.equilibrium`` first to start at rest on the springs).
+    ``store_states`` adds every state as a channel ``state.<name>``.
+    """
+    from judder import __version__
+    from judder.results import Result
+
+    cm = _as_compiled(model)
+    s = cm.model.simulation
+    t_end = s.t_end if t_end is None else float(t_end)
+    step = s.step if step is None else float(step)
+    output_rate = s.output_rate if output_rate is None else float(output_rate)
+    method = s.method if method is None else method
+    opt = options or SolverOptions()
+    ts, h = output_times(t0, t_end, step, output_rate)
+    y_start = (cm.y0 if y0 is None else np.asarray(y0, float)).copy()
+    if y_start.shape != (cm.n,):
+        raise ModelError(f"initial state has {y_start.shape} entries, the model has {cm.n} states")
+    wall0 = _time.perf_counter()
+    if method in ("bdf2", "bdf1"):
+        out, Y, stats = _run_fixed(cm, ts, h, 2 if method == "bdf2" else 1, y_start, opt, store_states,
+                                   progress)
+    elif method in ("radau", "bdf"):
+        out, Y, stats = _run_reference(cm, ts, y_start, method.upper() if method == "bdf" else "Radau", opt)
+    else:
+        raise ModelError(f"unknown method {method!r}; one of bdf2, bdf1, radau, bdf", field="simulation.method")
+    wall = _time.perf_counter() - wall0
+    channels = {n: out[:, k] for k, n in enumerate(cm.channel_names)}
+    units = dict(zip(cm.channel_names, cm.channel_units))
+    if store_states:
+        for k, n in enumerate(cm.state_names):
+            channels[f"state.{n}"] = Y[:, k]
+            units[f"state.{n}"] = ""
+    meta = {"model": cm.model.name, "model_hash": cm.model_hash, "judder_version": __version__,
+            "solver": {"method": method, "step": h, "output_rate": output_rate, "t0": t0, "t_end": float(ts[-1]),
+                       "rtol": opt.rtol},
+            "stats": stats, "wall_time_s": wall, "real_time_factor": (ts[-1] - t0) / wall if wall > 0 else None,
+            "final_state": (Y[-1] if len(Y) else y_start).tolist()}
+    if metadata:
+        meta.update(metadata)
+    return Result(t=ts, channels=channels, units=units, metadata=meta)
+
+
+def _progress_bar(enabled: bool | None):
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled:
+        return None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    return Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.fields[t]:.2f} s"),
+                    TimeRemainingColumn(), transient=True)
+
+
+def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, store_states, progress):
+    code = cm.code
+    n = cm.n
+    W = cm.work()
+    out = np.zeros((len(ts), len(cm.channel_names)))
+    Y = np.zeros((len(ts) if store_states else 1, n))
+    yn = y_start.copy()
+    ynm1 = y_start.copy()
+    hist = np.array([0.0, 0.0, -1.0, 0.0])
+    J = np.empty((n, n))
+    G = np.empty((n, n))
+    piv = np.zeros(n, dtype=np.int64)
+    stats = np.zeros(8, dtype=np.int64)
+    iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age], dtype=np.int64)
+    fopt = np.array([opt.rtol])
+    # chunks of output samples
+    per = max(1, int(round(opt.chunk / (ts[1] - ts[0])))) if len(ts) > 1 else 1
+    bar = _progress_bar(progress)
+    task = None
+    if bar is not None:
+        bar.start()
+        task = bar.add_task("sim", total=float(ts[-1] - ts[0]), t=float(ts[0]))
+    t = float(ts[0])
+    try:
+        k = 0
+        while k < len(ts):
+            k1 = min(len(ts), k + per)
+            Yc = Y[k:k1] if store_states else Y
+            t = code.integrate(t, yn, ynm1, hist, J, G, piv, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
+                               cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
+                               stats)
+            if stats[6] != 0:
+                yfail = Yc[-1]
+                elem = cm.culprit(t, yfail, int(stats[7]))
+                why = ("Newton iteration did not converge after reducing the step "
+                       f"{opt.max_halvings} times" if stats[6] == 1 else "the state became non-finite")
+                raise SimulationError(f"{why} (largest residual in {cm.state_names[int(stats[7])]})",
+                                      time=t, element=elem)
+            k = k1
+            if bar is not None:
+                bar.update(task, completed=t - ts[0], t=t)
+    finally:
+        if bar is not None:
+            bar.stop()
+    names = ["steps", "rhs_calls", "jacobians", "factorisations", "newton_failures", "step_reductions"]
+    return out, Y, {k: int(v) for k, v in zip(names, stats[:6])}
+
+
+def _run_reference(cm: CompiledModel, ts, y_start, method, opt: SolverOptions):
+    from scipy.integrate import solve_ivp
+    W = cm.work()
+    rtol = opt.extra.get("ref_rtol", 1e-9)
+    atol = opt.extra.get("ref_atol", 1e-10)
+    sol = solve_ivp(lambda t, y: cm.f(t, y, W=W), (ts[0], ts[-1]), y_start, method=method, t_eval=ts,
+                    rtol=rtol, atol=atol, jac=lambda t, y: cm.jacobian(t, y, W=W),
+                    max_step=opt.extra.get("ref_max_step", np.inf))
+    if not sol.success:
+        raise SimulationError(f"reference integrator {method} failed: {sol.message}", time=float(sol.t[-1]))
+    Y = sol.y.T.copy()
+    for b in range(cm.nb):
+        q = Y[:, 13 * b + 3:13 * b + 7]
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+    out = np.array([cm.sensors(t, y, W=W) for t, y in zip(ts, Y)])
+    return out, Y, {"rhs_calls": int(sol.nfev), "jacobians": int(sol.njev), "factorisations": int(sol.nlu)}
