@@ -333,8 +333,8 @@ def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cpt
                             worst = i
                     stats[6] = 1 if finite else 2
                     stats[7] = worst
-                    for i in range(n):
-                        yout[yout.shape[0] - 1, i] = y[i]
+                    for i in range(n):  # the last good state, for the culprit search
+                        yout[yout.shape[0] - 1, i] = yn[i]
                     return t
             normalise_quaternions(y, nb)
             for i in range(n):

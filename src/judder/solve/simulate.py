@@ -143,8 +143,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                                cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
             if stats[6] != 0:
-                yfail = Yc[-1]
-                elem = cm.culprit(t, yfail, int(stats[7]))
+                elem = cm.culprit(t + h, Yc[-1], int(stats[7]))   # forces just after the last good state
                 why = ("Newton iteration did not converge after reducing the step "
                        f"{opt.max_halvings} times" if stats[6] == 1 else "the state became non-finite")
                 raise SimulationError(f"{why} (largest residual in {cm.state_names[int(stats[7])]})",
