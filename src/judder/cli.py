@@ -43,6 +43,10 @@ def emit(obj, as_json: bool, text: str | None = None) -> None:
 # (each module defines `register(app)` adding its commands)
 _GROUPS = [
     "judder.model.cli",
+    "judder.doe.cli",
+    "judder.tire.cli",
+    "judder.solve.cli",
+    "judder.bench",
 ]
 
 

@@ -1,0 +1,53 @@
+"""``judder tire ...``: the Magic Formula test rig from the command line."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+tire_app = typer.Typer(no_args_is_help=True, help="Magic Formula tyres: curves and single points.")
+
+
+@tire_app.command("curves")
+def curves_cmd(file: Path = typer.Argument(..., help=".tir property file"),
+               out: Path = typer.Option(Path("."), "--out", help="directory for the PNG plots"),
+               as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
+    """Fx(kappa), Fy(alpha), Mz(alpha), combined Fx-Fy at several loads and cambers (PNGs)."""
+    from judder.cli import emit
+    from judder.tire.rig import tire_curves
+    s = tire_curves(file, out_dir=out)
+    lines = [f"{s['version']} {file} (Fz0 {s['fnomin']:.0f} N, R0 {s['r0']:.4f} m, vx {s['vx']:.1f} m/s)"]
+    for r in s["per_load"]:
+        lines.append(f"  Fz {r['fz']:8.0f} N: Fx peak {r['fx_peak']:8.0f} N"
+                     f" at kappa {r['kappa_at_fx_peak']:+.3f}, |Fy| peak {r['fy_peak']:8.0f} N"
+                     f" at alpha {math.degrees(r['alpha_at_fy_peak']):+.1f} deg"
+                     f", Kxk {r['Kxk']:.4g} N, Kya {r['Kya']:.4g} N/rad")
+    lines += [f"  wrote {p}" for p in s["plots"]]
+    emit(s, as_json, "\n".join(lines))
+
+
+@tire_app.command("eval")
+def eval_cmd(file: Path = typer.Argument(..., help=".tir property file"),
+             fz: float = typer.Option(..., "--fz", help="vertical load [N]"),
+             kappa: float = typer.Option(0.0, "--kappa", help="longitudinal slip [-]"),
+             alpha: float = typer.Option(0.0, "--alpha", help="slip angle [rad]"),
+             gamma: float = typer.Option(0.0, "--gamma", help="inclination angle [rad]"),
+             vx: float = typer.Option(None, "--vx", help="forward speed [m/s] (default LONGVL)"),
+             pressure: float = typer.Option(0.0, "--pressure",
+                                            help="inflation pressure [Pa] (default INFLPRES)"),
+             as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
+    """Forces, moments and radii at one steady-state operating point (SI, ISO W axes)."""
+    from judder.cli import emit
+    from judder.tire.rig import tire_eval
+    r = tire_eval(file, fz=fz, kappa=kappa, alpha=alpha, gamma=gamma, vx=vx, pressure=pressure)
+    keys = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "Re", "loaded_radius")
+    units = ("N", "N", "N", "N m", "N m", "N m", "m", "m")
+    text = "\n".join(f"{k:>13} = {r[k]: .6g} {u}" for k, u in zip(keys, units, strict=True))
+    emit({k: r[k] for k in keys} | {"inputs": r["inputs"]}, as_json, text)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``tire`` sub-app to the root app."""
+    app.add_typer(tire_app, name="tire")
