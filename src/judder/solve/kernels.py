@@ -238,6 +238,7 @@ def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cpt
         hist[2] = -1.0
     beta_f = hist[2]
     hcur = hist[3] if hist[3] > 0.0 else h
+    eta = 1.0
     k_out = 0
     if t_out.shape[0] > 0 and t_out[0] <= t0 + 1e-12:
         sensors_eval(t0, yn, M, W, du, ydot, chi, chf, out[0])
@@ -296,10 +297,15 @@ def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cpt
                             err = e
                     if not finite:
                         break
-                    if err <= 1.0:
+                    # Hairer-Wanner stopping test from the second iterate on: the remaining error is
+                    # about eta * err, eta from the contraction rate
+                    if it > 0:
+                        theta = err / err_prev
+                        if theta > 0.9:
+                            break
+                        eta = theta / (1.0 - theta)
+                    if (it > 0 and eta * err <= 1.0) or err <= 1.0:
                         conv = True
-                        break
-                    if it > 0 and err > 0.9 * err_prev:
                         break
                     err_prev = err
                 if conv:
@@ -364,3 +370,14 @@ def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cpt
     hist[2] = beta_f
     hist[3] = hcur
     return t
+
+
+@njit(cache=True)
+def repeat_rhs(t, y, M, W, ydot, ncalls):
+    """Call the right-hand side ``ncalls`` times (for benchmarks without Python call overhead)."""
+    du = np.zeros(0)
+    s = 0.0
+    for k in range(ncalls):
+        f_eval(t, y, M, W, du, ydot)
+        s += ydot[0]
+    return s

@@ -1,0 +1,135 @@
+"""``judder bench``: speed figures printed, never asserted in tests (these machines are shared).
+
+``bench core``: a synthetic model of 12 bodies joined by 40 six-DOF bushings (a tree plus cross
+links) under gravity; microseconds per right-hand side, per Jacobian, per LU, per step, and the
+real-time factor at h = 0.5 ms; cold start (compile) and warm start (cached) times separately.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import typer
+
+
+def core_model(n_bodies: int = 12, n_bushings: int = 40, family: str = "auto"):
+    """The benchmark model. With ``family`` 'auto' the bushings carry internal states when a
+    frequency-dependent bushing family is registered (6 states each), else they are linear."""
+    from judder.elements.registry import families
+    from judder.model.schema import Model
+    rng = np.random.default_rng(7)
+    bodies = {}
+    for k in range(n_bodies):
+        bodies[f"b{k}"] = {"mass": 5.0 + k, "inertia": [0.1 + 0.01 * k, 0.12, 0.15], "com": [0.3 * k, 0.1 * (k % 3), 0.0]}
+    pairs = [("ground", "b0")] + [(f"b{k - 1}", f"b{k}") for k in range(1, n_bodies)]
+    # further bushings between near neighbours, as in a suspension (two or three bushings per link)
+    while len(pairs) < n_bushings:
+        a = int(rng.integers(0, n_bodies - 1))
+        b = min(n_bodies - 1, a + int(rng.integers(1, 3)))
+        pairs.append((f"b{a}", f"b{b}"))
+    use_states = family == "auto" and "bushing_freq" in families()
+    elements = {}
+    for k, (i, j) in enumerate(pairs):
+        pos = (np.asarray(bodies[j]["com"]) + (np.asarray(bodies[i]["com"]) if i != "ground" else 0.0)) / 2
+        e = {"type": "bushing", "i": i, "j": j, "position": pos.tolist(),
+             "orientation": {"rpy": [0.1 * k, 0.05 * k, -0.03 * k]},
+             "stiffness": [2e5, 1.5e5, 3e5], "rot_stiffness": [2e3, 2e3, 1e3],
+             "damping": [200, 200, 300], "rot_damping": [2, 2, 1]}
+        elements[f"bush{k}"] = e
+    model = Model.model_validate({"name": "bench_core", "bodies": bodies, "elements": elements})
+    return model, use_states
+
+
+def bench_core(t_sim: float = 1.0, h: float = 5e-4) -> dict:
+    from judder.mbs.compile import compile_model
+    from judder.solve.simulate import SolverOptions, _run_fixed, output_times
+    t0 = time.perf_counter()
+    model, with_states = core_model()
+    cm = compile_model(model)
+    code = cm.code
+    W = cm.work()
+    y = cm.y0.copy()
+    ydot = np.empty(cm.n)
+    code.repeat_rhs(0.0, y, cm.M, W, ydot, 1)
+    t_first = time.perf_counter() - t0
+    n = 20000
+    t1 = time.perf_counter()
+    code.repeat_rhs(0.0, y, cm.M, W, ydot, n)
+    us_rhs = (time.perf_counter() - t1) / n * 1e6
+    J = cm.jacobian(0.0, y, W=W)
+    nj = 50
+    t1 = time.perf_counter()
+    for _ in range(nj):
+        cm.jacobian(0.0, y, W=W)
+    us_jac = (time.perf_counter() - t1) / nj * 1e6
+    G = np.eye(cm.n) - h * J
+    piv = np.zeros(cm.n, dtype=np.int64)
+    A = G.copy()
+    code.lu_factor(A, piv)
+    nl = 10
+    t1 = time.perf_counter()
+    for _ in range(nl):
+        A[:] = G
+        code.lu_factor(A, piv)
+    us_lu = (time.perf_counter() - t1) / nl * 1e6
+    ts, hh = output_times(0.0, t_sim, h, 100.0)
+    _run_fixed(cm, ts[:3], hh, 2, cm.y0, SolverOptions(), False, False)   # compile the loop
+    t1 = time.perf_counter()
+    _, _, stats = _run_fixed(cm, ts, hh, 2, cm.y0, SolverOptions(), False, False)
+    wall = time.perf_counter() - t1
+    return {"model": {"bodies": cm.nb, "bushings": len(cm.elements), "states": cm.n,
+                      "bushings_with_internal_states": with_states,
+                      "jacobian_colours": int(len(cm.cptr) - 1),
+                      "sparsity_percent": float(100 * cm.pattern.mean())},
+            "us_per_rhs": us_rhs, "us_per_jacobian": us_jac, "us_per_lu": us_lu,
+            "us_per_step": wall / max(stats["steps"], 1) * 1e6, "step_h": hh, "simulated_s": t_sim,
+            "wall_s": wall, "real_time_factor": t_sim / wall, "stats": stats,
+            "start_s_this_process": t_first}
+
+
+def _start_time() -> float:
+    """Wall time of a fresh process to import judder, compile (or load) the model and call f once."""
+    code = ("import time; t=time.perf_counter(); from judder.bench import core_model; "
+            "from judder.mbs.compile import compile_model; import numpy as np; m,_=core_model(); "
+            "cm=compile_model(m); cm.f(0.0, cm.y0); print(time.perf_counter()-t)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def register(app: typer.Typer) -> None:
+    from judder.cli import emit
+    bench = typer.Typer(help="Speed benchmarks (figures printed; nothing asserted).", no_args_is_help=True)
+    app.add_typer(bench, name="bench")
+
+    @bench.command("core")
+    def core_cmd(t_sim: float = typer.Option(1.0, "--t-sim", help="Simulated seconds for the step timing."),
+                 as_json: bool = typer.Option(False, "--json"),
+                 cold: bool = typer.Option(False, "--cold", help="Also measure a cold start (empties the cache).")):
+        """Multibody core: us per RHS / Jacobian / step and real-time factor at h = 0.5 ms."""
+        res = {}
+        if cold:
+            from judder.mbs.codegen import cache_dir
+            for p in Path(cache_dir()).glob("judder_gen_*"):
+                p.unlink()
+            import shutil
+            shutil.rmtree(Path(cache_dir()) / "__pycache__", ignore_errors=True)
+            res["cold_start_s"] = _start_time()
+        res["warm_start_s"] = _start_time()
+        res.update(bench_core(t_sim=t_sim))
+        text = (f"{res['model']['states']} states ({res['model']['bodies']} bodies, {res['model']['bushings']} bushings)\n"
+                f"  rhs      {res['us_per_rhs']:8.2f} us\n  jacobian {res['us_per_jacobian']:8.1f} us "
+                f"({res['model']['jacobian_colours']} colours)\n  LU       {res['us_per_lu']:8.1f} us\n"
+                f"  step     {res['us_per_step']:8.2f} us (h = {res['step_h'] * 1e3:.2f} ms)\n"
+                f"  real-time factor {res['real_time_factor']:.1f}\n"
+                + (f"  cold start {res['cold_start_s']:.2f} s\n" if "cold_start_s" in res else "")
+                + f"  warm start {res['warm_start_s']:.2f} s")
+        emit(res, as_json, text)
+
+
+if __name__ == "__main__":
+    print(json.dumps(bench_core(), indent=2))

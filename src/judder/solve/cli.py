@@ -1,0 +1,162 @@
+"""``judder simulate``, ``judder statics``, ``judder modes``, ``judder frf``: the core on a model file.
+
+Each command is a thin wrapper of a Python function here that returns a JSON-able dict.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import typer
+
+from judder.errors import ModelError
+
+
+def _compiled(path: str | Path, overrides: dict[str, Any] | None):
+    from judder.mbs.compile import compile_model
+    from judder.model.load import load_model
+    model = load_model(path, overrides)
+    return compile_model(model, file=str(path))
+
+
+def _start_state(cm, statics: bool):
+    if not statics:
+        return cm.y0, None
+    from judder.solve.statics import equilibrium
+    st = equilibrium(cm)
+    return st.y, st
+
+
+def simulate_file(path, out: str | Path | None = None, t_end: float | None = None, step: float | None = None,
+                  output_rate: float | None = None, method: str | None = None, statics: bool = True,
+                  overrides: dict[str, Any] | None = None, progress: bool | None = None) -> dict:
+    """Simulate a model file (from static equilibrium unless ``statics`` is False); write the Result
+    (Parquet, or CSV/.mat/.mf4 by the file's suffix) when ``out`` is given."""
+    from judder.solve.simulate import simulate
+    cm = _compiled(path, overrides)
+    y0, st = _start_state(cm, statics)
+    res = simulate(cm, t_end=t_end, step=step, output_rate=output_rate, method=method, y0=y0, progress=progress,
+                   metadata={"overrides": overrides or {}, "model_file": str(path)})
+    written = None
+    if out is not None:
+        out = Path(out)
+        suffix = out.suffix.lower()
+        writer = {".parquet": res.save, ".csv": res.to_csv, ".mat": res.to_mat, ".mf4": res.to_mdf,
+                  ".mdf": res.to_mdf}.get(suffix)
+        if writer is None:
+            raise ModelError(f"unknown result format {suffix!r}; use .parquet, .csv, .mat or .mf4", field="--out")
+        writer(out)
+        written = str(out)
+    summary = {"model": cm.model.name, "states": cm.n, "channels": len(res.names), "samples": len(res.t),
+               "t_end": float(res.t[-1]), "wall_time_s": res.metadata["wall_time_s"],
+               "real_time_factor": res.metadata["real_time_factor"], "stats": res.metadata["stats"],
+               "output": written,
+               "rms": {n: float(np.sqrt(np.mean((res[n] - res[n].mean()) ** 2))) for n in res.names[:50]}}
+    if st is not None:
+        summary["statics_residual_force_N"] = st.residual_force
+    return summary
+
+
+def statics_file(path, overrides=None) -> dict:
+    from judder.solve.statics import equilibrium
+    cm = _compiled(path, overrides)
+    st = equilibrium(cm)
+    bodies = {}
+    for k, b in enumerate(cm.body_names):
+        o = 13 * k
+        bodies[b] = {"com": st.y[o:o + 3].tolist(), "displacement": (st.y[o:o + 3] - cm.y0[o:o + 3]).tolist()}
+    eo = cm.element_outputs(0.0, st.y)
+    elements = {e.name: dict(zip(e.output_names, eo[e.outputs].tolist())) for e in cm.elements}
+    return {"success": st.success, "residual_force_N": st.residual_force, "residual_torque_Nm": st.residual_torque,
+            "bodies": bodies, "elements": elements}
+
+
+def modes_file(path, f_max: float = 200.0, overrides=None, statics: bool = True) -> dict:
+    from judder.analysis.linear import modes
+    from judder.solve.linearize import linearize
+    cm = _compiled(path, overrides)
+    y0, _ = _start_state(cm, statics)
+    lin = linearize(cm, y0, inputs=[], outputs=[])
+    md = modes(lin, f_max=f_max)
+    return {"model": cm.model.name, "n_states": lin.n, "modes": [m.to_dict() for m in md]}
+
+
+def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_max: float = 50.0, n: int = 500,
+             overrides=None, statics: bool = True) -> dict:
+    from judder.analysis.linear import frf
+    from judder.solve.linearize import linearize
+    cm = _compiled(path, overrides)
+    y0, _ = _start_state(cm, statics)
+    lin = linearize(cm, y0, inputs=inputs, outputs=outputs)
+    f = np.linspace(f_min, f_max, n)
+    H = frf(lin, f)
+    resp = {}
+    for i, inp in enumerate(lin.input_names):
+        for o, outp in enumerate(lin.output_names):
+            h = H[:, o, i]
+            k = int(np.argmax(np.abs(h)))
+            resp[f"{outp}/{inp}"] = {"magnitude": np.abs(h).tolist(), "phase_deg": np.degrees(np.angle(h)).tolist(),
+                                     "peak_hz": float(f[k]), "peak_magnitude": float(abs(h[k])),
+                                     "unit": f"{lin.output_units[o]}/{cm.input_units[cm.input_names.index(inp)]}"}
+    return {"model": cm.model.name, "frequency_hz": f.tolist(), "responses": resp}
+
+
+def register(app: typer.Typer) -> None:
+    from judder.cli import emit
+    from judder.model.overrides import parse_set
+
+    set_opt = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable).")
+
+    @app.command("simulate")
+    def simulate_cmd(model: Path = typer.Argument(..., help="Model file (YAML)."),
+                     out: Path = typer.Option(None, "--out", "-o", help="Result file: .parquet, .csv, .mat, .mf4."),
+                     t_end: float = typer.Option(None, "--t-end", help="End time [s]."),
+                     step: float = typer.Option(None, "--step", help="Integrator step [s]."),
+                     output_rate: float = typer.Option(None, "--output-rate", help="Samples per second."),
+                     method: str = typer.Option(None, "--method", help="bdf2 (default), bdf1, radau, bdf."),
+                     no_statics: bool = typer.Option(False, "--no-statics", help="Start from the model's pose."),
+                     set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
+        """Simulate a model from static equilibrium and write the Result."""
+        s = simulate_file(model, out, t_end, step, output_rate, method, not no_statics, parse_set(set_))
+        emit(s, as_json, f"{s['model']}: {s['t_end']:.3f} s simulated in {s['wall_time_s']:.3f} s "
+                         f"(real-time factor {s['real_time_factor']:.1f}), {s['channels']} channels"
+                         + (f" -> {s['output']}" if s["output"] else ""))
+
+    @app.command("statics")
+    def statics_cmd(model: Path = typer.Argument(...), set_: list[str] = set_opt,
+                    as_json: bool = typer.Option(False, "--json")):
+        """Static equilibrium: body positions and element forces."""
+        s = statics_file(model, parse_set(set_))
+        lines = [f"equilibrium {'found' if s['success'] else 'NOT found'}: largest residual force "
+                 f"{s['residual_force_N']:.3g} N"]
+        for b, d in s["bodies"].items():
+            lines.append(f"  {b:24s} dz = {d['displacement'][2] * 1000:8.2f} mm")
+        for e, d in s["elements"].items():
+            lines.append(f"  {e:24s} " + ", ".join(f"{k}={v:.4g}" for k, v in list(d.items())[:6]))
+        emit(s, as_json, "\n".join(lines))
+
+    @app.command("modes")
+    def modes_cmd(model: Path = typer.Argument(...), f_max: float = typer.Option(200.0, "--f-max"),
+                  set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
+        """Eigenmodes about static equilibrium: frequency, damping, dominant body and direction."""
+        s = modes_file(model, f_max, parse_set(set_))
+        lines = [f"{'#':>3} {'f [Hz]':>9} {'zeta':>7}  mode"]
+        for m in s["modes"]:
+            lines.append(f"{m['index']:3d} {m['frequency_hz']:9.3f} {m['damping_ratio']:7.3f}  {m['body']} "
+                         f"{m['direction']} ({m['share'] * 100:.0f} %)")
+        emit(s, as_json, "\n".join(lines))
+
+    @app.command("frf")
+    def frf_cmd(model: Path = typer.Argument(...),
+                input_: list[str] = typer.Option(..., "--input", help="Model input (repeatable)."),
+                output: list[str] = typer.Option(..., "--output", help="Sensor channel (repeatable)."),
+                f_min: float = typer.Option(0.5, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
+                n: int = typer.Option(500, "--n"), set_: list[str] = set_opt,
+                as_json: bool = typer.Option(False, "--json")):
+        """Frequency responses H(jw) from inputs to sensor channels about static equilibrium."""
+        s = frf_file(model, input_, output, f_min, f_max, n, parse_set(set_))
+        lines = [f"{k}: peak {v['peak_magnitude']:.4g} {v['unit']} at {v['peak_hz']:.2f} Hz"
+                 for k, v in s["responses"].items()]
+        emit(s, as_json, "\n".join(lines))
