@@ -47,6 +47,7 @@ _GROUPS = [
     "judder.tire.cli",
     "judder.solve.cli",
     "judder.bench",
+    "judder.demo",
 ]
 
 

@@ -75,7 +75,7 @@ class PackContext:
         """A point in ground at the design pose, from coordinates or ``"body.marker"``."""
         from judder.errors import ModelError
         if isinstance(ref, str):
-            body, _, marker = ref.partition(".")
+            body, _, marker = ref.rpartition(".")
             b = self.model.bodies.get(body)
             if b is None or marker not in b.markers:
                 raise ModelError(f"unknown marker {ref!r}", field=f"elements.{self.element_name}")

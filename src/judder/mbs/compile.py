@@ -310,7 +310,7 @@ def _channels(model, bidx, poses, infos, out_names, out_units, file):
 
     def point(ref, sname):
         if isinstance(ref, str):
-            body, _, marker = ref.partition(".")
+            body, _, marker = ref.rpartition(".")
             b = model.bodies.get(body)
             if b is None or marker not in b.markers:
                 raise ModelError(f"unknown marker {ref!r}", file=file, field=f"sensors.{sname}.point")

@@ -85,6 +85,14 @@ class Body(Strict):
     angular_velocity: AngVel3 = (0.0, 0.0, 0.0)
     markers: dict[str, Marker] = Field(default_factory=dict)
 
+    @field_validator("markers")
+    @classmethod
+    def _marker_names(cls, m):
+        bad = [k for k in m if "." in k or not k]
+        if bad:
+            raise ValueError(f"marker names must be non-empty and contain no '.': {bad}")
+        return m
+
     @field_validator("mass")
     @classmethod
     def _positive_mass(cls, m):

@@ -12,6 +12,7 @@ import numpy as np
 import typer
 
 from judder.errors import ModelError
+from judder.units import SI_UNITS
 
 
 def _compiled(path: str | Path, overrides: dict[str, Any] | None):
@@ -99,7 +100,7 @@ def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_
             k = int(np.argmax(np.abs(h)))
             resp[f"{outp}/{inp}"] = {"magnitude": np.abs(h).tolist(), "phase_deg": np.degrees(np.angle(h)).tolist(),
                                      "peak_hz": float(f[k]), "peak_magnitude": float(abs(h[k])),
-                                     "unit": f"{lin.output_units[o]}/{cm.input_units[cm.input_names.index(inp)]}"}
+                                     "unit": f"{lin.output_units[o]}/{SI_UNITS[cm.input_units[cm.input_names.index(inp)]]}"}
     return {"model": cm.model.name, "frequency_hz": f.tolist(), "responses": resp}
 
 

@@ -84,7 +84,7 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
         out, Y, stats = _run_reference(cm, ts, y_start, method.upper() if method == "bdf" else "Radau", opt)
     else:
         raise ModelError(f"unknown method {method!r}; one of bdf2, bdf1, radau, bdf", field="simulation.method")
-    wall = _time.perf_counter() - wall0
+    wall = stats.get("loop_wall_s", _time.perf_counter() - wall0)
     channels = {n: out[:, k] for k, n in enumerate(cm.channel_names)}
     units = dict(zip(cm.channel_names, cm.channel_units))
     if store_states:
@@ -128,6 +128,12 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     fopt = np.array([opt.rtol])
     # chunks of output samples
     per = max(1, int(round(opt.chunk / (ts[1] - ts[0])))) if len(ts) > 1 else 1
+    # first call compiles or loads the cached loop; kept out of the timed run
+    tc = _time.perf_counter()
+    code.integrate(float(ts[0]), yn, ynm1, hist, J, G, piv, ts[:0], h, order, cm.M, W, cm.typ, cm.sc, cm.cptr,
+                   cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
+    compile_s = _time.perf_counter() - tc
+    wall0 = _time.perf_counter()
     bar = _progress_bar(progress)
     task = None
     if bar is not None:
@@ -155,7 +161,10 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
         if bar is not None:
             bar.stop()
     names = ["steps", "rhs_calls", "jacobians", "factorisations", "newton_failures", "step_reductions"]
-    return out, Y, {k: int(v) for k, v in zip(names, stats[:6])}
+    d = {k: int(v) for k, v in zip(names, stats[:6])}
+    d["compile_or_load_s"] = compile_s
+    d["loop_wall_s"] = _time.perf_counter() - wall0
+    return out, Y, d
 
 
 def _run_reference(cm: CompiledModel, ts, y_start, method, opt: SolverOptions):

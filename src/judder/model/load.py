@@ -1,0 +1,93 @@
+"""Loading a model: YAML -> overrides -> parameters -> subsystems -> property files -> schema.
+
+Order of the steps (each error is a ModelError naming file, line where known, and field):
+
+1. read the YAML (``yamlio``), keeping the line of every field;
+2. apply overrides of ``parameters.*`` and ``subsystems.*`` (``overrides``);
+3. resolve property-file references written in the model file (``properties``);
+4. substitute the model's own ``parameters`` as ``${name}`` everywhere but in ``parameters``;
+5. expand ``subsystems`` from templates (``templates``), mirroring where asked;
+6. apply all other overrides (on the expanded raw dict) and resolve any file they reference;
+7. validate with ``judder.model.schema.Model``.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from judder.errors import ModelError
+from judder.model.errors import at, from_validation_error
+from judder.model.overrides import apply_overrides, split_overrides
+from judder.model.properties import resolve_files
+from judder.model.templates import expand_subsystems, model_parameters, substitute
+from judder.model.yamlio import SourceMap, load_yaml
+
+
+def load_model(path: str | Path, overrides: dict[str, Any] | None = None):
+    """Read, expand and validate a model file. Returns a ``judder.model.schema.Model``."""
+    doc, smap = load_yaml(path)
+    return _build(doc, smap, str(path), overrides)
+
+
+def model_from_dict(d: dict, overrides: dict[str, Any] | None = None, file: str | Path | None = None):
+    """Validate a raw model dictionary (as a YAML file would give). ``file`` is used for error messages
+    and as the base of relative template and property-file paths (default: the working directory)."""
+    return _build(copy.deepcopy(d), SourceMap(), None if file is None else str(file), overrides)
+
+
+def expand_model(path: str | Path, overrides: dict[str, Any] | None = None) -> dict:
+    """The raw dict after steps 1-6 (templates expanded, overrides applied), before validation."""
+    doc, smap = load_yaml(path)
+    return _expand(doc, smap, str(path), overrides)
+
+
+def _expand(doc: Any, smap: SourceMap, file: str | None, overrides: dict | None) -> dict:
+    if not isinstance(doc, dict):
+        kind = "empty" if doc is None else f"a {type(doc).__name__}"
+        raise ModelError(f"a model file must be a mapping (bodies, elements, ...), this one is {kind}",
+                         file=file, line=1)
+    if overrides is not None and not isinstance(overrides, dict):
+        raise ModelError("overrides must be a mapping of dotted path: value", file=file)
+    pre, post = split_overrides(overrides)
+    doc = apply_overrides(doc, pre, smap=smap, file=file)
+    resolve_files(doc, smap, file)
+    params = model_parameters(doc, smap, file)
+    doc = {k: (v if k == "parameters" else substitute(v, params, smap, file, (k,))) for k, v in doc.items()}
+    expand_subsystems(doc, smap, file)
+    doc = apply_overrides(doc, post, smap=smap, file=file)
+    resolve_files(doc, smap, file)
+    return doc
+
+
+def _build(doc: Any, smap: SourceMap, file: str | None, overrides: dict | None):
+    from judder.model.schema import Model
+    doc = _expand(doc, smap, file, overrides)
+    try:
+        return Model.model_validate(doc)
+    except ValidationError as exc:
+        raise from_validation_error(exc, doc, smap, file) from None
+    except ModelError as exc:
+        if exc.file is None and file is not None:
+            raise ModelError(exc.reason, file=file, line=exc.line, field=exc.field) from None
+        raise
+    except RecursionError:
+        raise ModelError("model nested too deeply", file=file) from None
+    except Exception as exc:  # a validator that failed on an input it did not expect
+        raise at(smap, (), f"invalid model ({type(exc).__name__}: {exc})", file) from None
+
+
+def canonical_json(model) -> str:
+    """The validated model as canonical JSON (sorted keys, SI floats): the basis of ``model_hash``."""
+    # same form as judder.mbs.compile.model_hash, so `judder validate` and results agree
+    return json.dumps(model.model_dump(mode="json"), sort_keys=True)
+
+
+def model_hash(model) -> str:
+    """sha256 of the canonical JSON of a validated model."""
+    return hashlib.sha256(canonical_json(model).encode()).hexdigest()

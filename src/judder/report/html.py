@@ -1,0 +1,52 @@
+"""A self-contained HTML report: one page, figures embedded as base64 PNG, tables, no scripts from
+elsewhere. Written atomically."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from judder import __version__
+from judder.io import write_text
+
+_CSS = """body{font-family:system-ui,sans-serif;max-width:980px;margin:2em auto;color:#222}
+h1{font-size:1.6em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}
+th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}figure{margin:1em 0}
+figcaption{font-size:.9em;color:#555}.note{background:#fff8e0;padding:.6em;border-left:4px solid #e0b000}"""
+
+
+def table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}") -> str:
+    if not rows:
+        return "<p>(none)</p>"
+    columns = columns or list(rows[0])
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in columns)
+
+    def cell(v):
+        if isinstance(v, float):
+            return fmt.format(v)
+        return html.escape(str(v))
+    body = "".join("<tr>" + "".join(f"<td>{cell(r.get(c, ''))}</td>" for c in columns) + "</tr>" for r in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def figure(path: str | Path, caption: str) -> str:
+    data = base64.b64encode(Path(path).read_bytes()).decode()
+    return (f'<figure data-figure="{html.escape(Path(path).stem)}"><img alt="{html.escape(caption)}" '
+            f'src="data:image/png;base64,{data}" style="max-width:100%"><figcaption>{html.escape(caption)}'
+            "</figcaption></figure>")
+
+
+def write_report(path: str | Path, title: str, sections: list[tuple[str, str]], note: str | None = None) -> Path:
+    """``sections``: (heading, HTML body) pairs."""
+    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
+             f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>",
+             f"<p>judder {html.escape(__version__)}</p>"]
+    if note:
+        parts.append(f"<p class='note'>{html.escape(note)}</p>")
+    for head, body in sections:
+        parts.append(f"<h2>{html.escape(head)}</h2>{body}")
+    parts.append("</body></html>")
+    write_text(path, "\n".join(parts))
+    return Path(path)

@@ -1,0 +1,9 @@
+name: broken
+bodies:
+  body:
+    mass: 350 kg
+    inertia: [120, 100, 150]
+    com: [0, 0, 0.6 m]
+    mass: 300 kg
+elements:
+  guide: {type: joint, kind: translational, i: ground, j: body, position: [0, 0, 0.6]}

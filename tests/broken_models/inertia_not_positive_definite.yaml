@@ -1,0 +1,8 @@
+name: broken
+bodies:
+  body:
+    mass: 350 kg
+    inertia: [[120, 200, 0], [200, 100, 0], [0, 0, 150]]
+    com: [0, 0, 0.6 m]
+elements:
+  guide: {type: joint, kind: translational, i: ground, j: body, position: [0, 0, 0.6]}

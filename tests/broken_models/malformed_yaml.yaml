@@ -1,0 +1,6 @@
+name: broken
+bodies:
+  body:
+    mass: 350 kg
+    inertia: [120, 100, 150
+    com: [0, 0, 0.6 m]
