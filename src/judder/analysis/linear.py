@@ -98,3 +98,25 @@ def frf(lin: LinearModel, freqs_hz: np.ndarray, inputs: list[str] | None = None,
         for k, wk in enumerate(w):
             H[k] = C @ linalg.solve(wk * np.eye(n) - A, B) + D
     return H
+
+
+def occupancy_figure(lin: LinearModel, path, tol: float = 0.0, title: str | None = None):
+    """Picture of the non-zeros of A grouped by body and element (paper S Fig. 8): pose block, velocity
+    block and internal states, with the group boundaries drawn and labelled."""
+    from judder.report.figures import new_figure, save_figure
+    nz = np.abs(lin.A) > tol * max(1.0, np.abs(lin.A).max())
+    fig = new_figure((7.5, 7.5))
+    ax = fig.subplots()
+    ax.spy(nz, markersize=max(0.5, 120.0 / max(lin.n, 1)), color="k")
+    ticks, labels = [], []
+    for label, s0, s1 in lin.groups:
+        ax.axhline(s0 - 0.5, color="tab:blue", lw=0.3)
+        ax.axvline(s0 - 0.5, color="tab:blue", lw=0.3)
+        ticks.append((s0 + s1 - 1) / 2)
+        labels.append(label)
+    if len(ticks) <= 60:
+        ax.set_yticks(ticks, labels, fontsize=5)
+        ax.set_xticks([])
+    ax.set_title(title or f"occupancy of A: {int(nz.sum())} non-zeros of {lin.n}^2 ({100 * nz.mean():.1f} %)",
+                 fontsize=9)
+    return save_figure(fig, path)

@@ -74,14 +74,19 @@ def statics_file(path, overrides=None) -> dict:
             "bodies": bodies, "elements": elements}
 
 
-def modes_file(path, f_max: float = 200.0, overrides=None, statics: bool = True) -> dict:
-    from judder.analysis.linear import modes
+def modes_file(path, f_max: float = 200.0, overrides=None, statics: bool = True,
+               sparsity: str | Path | None = None) -> dict:
+    """Modes about static equilibrium; ``sparsity`` writes the occupancy picture of A (PNG)."""
+    from judder.analysis.linear import modes, occupancy_figure
     from judder.solve.linearize import linearize
     cm = _compiled(path, overrides)
     y0, _ = _start_state(cm, statics)
     lin = linearize(cm, y0, inputs=[], outputs=[])
     md = modes(lin, f_max=f_max)
-    return {"model": cm.model.name, "n_states": lin.n, "modes": [m.to_dict() for m in md]}
+    out = {"model": cm.model.name, "n_states": lin.n, "modes": [m.to_dict() for m in md]}
+    if sparsity is not None:
+        out["sparsity_figure"] = str(occupancy_figure(lin, sparsity))
+    return out
 
 
 def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_max: float = 50.0, n: int = 500,
@@ -140,9 +145,10 @@ def register(app: typer.Typer) -> None:
 
     @app.command("modes")
     def modes_cmd(model: Path = typer.Argument(...), f_max: float = typer.Option(200.0, "--f-max"),
+                  sparsity: Path = typer.Option(None, "--sparsity", help="Write the occupancy picture of A (PNG)."),
                   set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
         """Eigenmodes about static equilibrium: frequency, damping, dominant body and direction."""
-        s = modes_file(model, f_max, parse_set(set_))
+        s = modes_file(model, f_max, parse_set(set_), sparsity=sparsity)
         lines = [f"{'#':>3} {'f [Hz]':>9} {'zeta':>7}  mode"]
         for m in s["modes"]:
             lines.append(f"{m['index']:3d} {m['frequency_hz']:9.3f} {m['damping_ratio']:7.3f}  {m['body']} "
