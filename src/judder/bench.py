@@ -67,16 +67,22 @@ def bench_core(t_sim: float = 1.0, h: float = 5e-4) -> dict:
     for _ in range(nj):
         cm.jacobian(0.0, y, W=W)
     us_jac = (time.perf_counter() - t1) / nj * 1e6
-    G = np.eye(cm.n) - h * J
-    piv = np.zeros(cm.n, dtype=np.int64)
-    A = G.copy()
-    code.lu_factor(A, piv)
-    nl = 10
+    from judder.solve.simulate import newton_workspace
+    NW = newton_workspace(cm)
+    beta = 2 * h / 3
+    code.schur_factor(J, beta, cm.nb, NW)
+    nl = 20
     t1 = time.perf_counter()
     for _ in range(nl):
-        A[:] = G
-        code.lu_factor(A, piv)
+        code.schur_factor(J, beta, cm.nb, NW)
     us_lu = (time.perf_counter() - t1) / nl * 1e6
+    r = np.ones(cm.n)
+    code.schur_solve(r, cm.nb, NW)
+    ns = 2000
+    t1 = time.perf_counter()
+    for _ in range(ns):
+        code.schur_solve(r, cm.nb, NW)
+    us_solve = (time.perf_counter() - t1) / ns * 1e6
     ts, hh = output_times(0.0, t_sim, h, 100.0)
     _run_fixed(cm, ts[:3], hh, 2, cm.y0, SolverOptions(), False, False)   # compile the loop
     t1 = time.perf_counter()
@@ -86,7 +92,8 @@ def bench_core(t_sim: float = 1.0, h: float = 5e-4) -> dict:
                       "bushings_with_internal_states": with_states,
                       "jacobian_colours": int(len(cm.cptr) - 1),
                       "sparsity_percent": float(100 * cm.pattern.mean())},
-            "us_per_rhs": us_rhs, "us_per_jacobian": us_jac, "us_per_lu": us_lu,
+            "us_per_rhs": us_rhs, "us_per_jacobian": us_jac, "us_per_factorisation": us_lu,
+            "us_per_newton_solve": us_solve,
             "us_per_step": wall / max(stats["steps"], 1) * 1e6, "step_h": hh, "simulated_s": t_sim,
             "wall_s": wall, "real_time_factor": t_sim / wall, "stats": stats,
             "start_s_this_process": t_first}
@@ -123,7 +130,8 @@ def register(app: typer.Typer) -> None:
         res.update(bench_core(t_sim=t_sim))
         text = (f"{res['model']['states']} states ({res['model']['bodies']} bodies, {res['model']['bushings']} bushings)\n"
                 f"  rhs      {res['us_per_rhs']:8.2f} us\n  jacobian {res['us_per_jacobian']:8.1f} us "
-                f"({res['model']['jacobian_colours']} colours)\n  LU       {res['us_per_lu']:8.1f} us\n"
+                f"({res['model']['jacobian_colours']} colours)\n  factor   {res['us_per_factorisation']:8.1f} us\n"
+                f"  solve    {res['us_per_newton_solve']:8.2f} us\n"
                 f"  step     {res['us_per_step']:8.2f} us (h = {res['step_h'] * 1e3:.2f} ms)\n"
                 f"  real-time factor {res['real_time_factor']:.1f}\n"
                 + (f"  cold start {res['cold_start_s']:.2f} s\n" if "cold_start_s" in res else "")

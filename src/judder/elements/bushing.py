@@ -17,7 +17,7 @@ from pydantic import field_validator
 
 from judder.elements._geom import add_force, add_torque, body_frame, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
-from judder.mbs.rotations import jr_inv_apply, jr_inv_T_apply, rotvec_from_matrix
+from judder.mbs.rotations import jr_inv_apply, jr_inv_T_apply, relative_rotvec
 from judder.model.quantity import Damp3, Force3, RotDamp3, RotStiff3, Stiff3, Torque3
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -114,13 +114,8 @@ def deflection(kin, bi, bj, f, x, xd, Mi, Mj, pj, aj, ai_, vi, vj, tmp):
     for k in range(3):
         x[k] = Mi[k] * d0 + Mi[3 + k] * d1 + Mi[6 + k] * d2
         xd[k] = Mi[k] * e0 + Mi[3 + k] * e1 + Mi[6 + k] * e2
-    # relative rotation Rrel = Mi^T Mj
-    Rr = np.empty((3, 3))
-    for r in range(3):
-        for c in range(3):
-            Rr[r, c] = Mi[r] * Mj[c] + Mi[3 + r] * Mj[3 + c] + Mi[6 + r] * Mj[6 + c]
     th = x[3:6]
-    rotvec_from_matrix(Rr, th)
+    relative_rotvec(Mi, Mj, th)   # of Rrel = Mi^T Mj
     # relative angular velocity in frame j, then theta' = Jr^-1 w_rel
     dw0 = kin[bj, 15] - wi0
     dw1 = kin[bj, 16] - wi1

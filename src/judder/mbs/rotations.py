@@ -104,12 +104,22 @@ def frame_from_axes(z_axis, x_axis=None) -> np.ndarray:
 @njit(inline="always")
 def rotvec_from_matrix(R, out):
     """Rotation vector (axis * angle, |angle| <= pi) of a rotation matrix."""
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    _rotvec(R[0, 0], R[1, 1], R[2, 2], R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1], out)
+
+
+@njit(inline="always")
+def relative_rotvec(Mi, Mj, out):
+    """Rotation vector of Mi^T Mj (both 3x3 row-major flat), without forming the product."""
+    def e(r, c):
+        return Mi[r] * Mj[c] + Mi[3 + r] * Mj[3 + c] + Mi[6 + r] * Mj[6 + c]
+    _rotvec(e(0, 0), e(1, 1), e(2, 2), e(2, 1) - e(1, 2), e(0, 2) - e(2, 0), e(1, 0) - e(0, 1), out)
+
+
+@njit(inline="always")
+def _rotvec(r00, r11, r22, vx, vy, vz, out):
+    c = 0.5 * (r00 + r11 + r22 - 1.0)
     c = min(1.0, max(-1.0, c))
     th = math.acos(c)
-    vx = R[2, 1] - R[1, 2]
-    vy = R[0, 2] - R[2, 0]
-    vz = R[1, 0] - R[0, 1]
     if th < 1e-6:
         f = 0.5 + th * th / 12.0
     elif th > math.pi - 1e-6:
@@ -122,9 +132,9 @@ def rotvec_from_matrix(R, out):
         out[1] = f * vy
         out[2] = f * vz
     else:
-        d0 = math.sqrt(max(0.0, 0.5 * (R[0, 0] + 1.0)))
-        d1 = math.sqrt(max(0.0, 0.5 * (R[1, 1] + 1.0)))
-        d2 = math.sqrt(max(0.0, 0.5 * (R[2, 2] + 1.0)))
+        d0 = math.sqrt(max(0.0, 0.5 * (r00 + 1.0)))
+        d1 = math.sqrt(max(0.0, 0.5 * (r11 + 1.0)))
+        d2 = math.sqrt(max(0.0, 0.5 * (r22 + 1.0)))
         if vx < 0:
             d0 = -d0
         if vy < 0:

@@ -112,6 +112,208 @@ def lu_solve(A, piv, b):
 
 
 @njit(cache=True)
+def small_inv(A, out, m):
+    """Inverse of the leading m x m block of A into out (Gauss-Jordan, partial pivoting)."""
+    B = np.zeros((m, 2 * m))
+    for i in range(m):
+        for j in range(m):
+            B[i, j] = A[i, j]
+        B[i, m + i] = 1.0
+    for k in range(m):
+        p = k
+        for i in range(k + 1, m):
+            if abs(B[i, k]) > abs(B[p, k]):
+                p = i
+        if B[p, k] == 0.0:
+            return False
+        if p != k:
+            for c in range(2 * m):
+                tmp = B[k, c]
+                B[k, c] = B[p, c]
+                B[p, c] = tmp
+        inv = 1.0 / B[k, k]
+        for c in range(2 * m):
+            B[k, c] *= inv
+        for i in range(m):
+            if i != k and B[i, k] != 0.0:
+                l = B[i, k]
+                for c in range(2 * m):
+                    B[i, c] -= l * B[k, c]
+    for i in range(m):
+        for j in range(m):
+            out[i, j] = B[i, m + j]
+    return True
+
+
+@njit(cache=True)
+def _py(j):
+    """State index of P-space column j (7 pose states per body)."""
+    return 13 * (j // 7) + j % 7
+
+
+@njit(cache=True)
+def _vy(j):
+    """State index of V-space column j (6 velocity states per body)."""
+    return 13 * (j // 6) + 7 + j % 6
+
+
+@njit(cache=True)
+def schur_factor(J, beta, nb, NW):
+    """Factorise G = I - beta J through its structure: the pose rows of a body depend on that body
+    only, the internal states of an element on themselves and its two bodies. Poses and internal
+    states are eliminated block by block, leaving a dense system in the 6 velocities per body."""
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
+                                                           NW[7], NW[8], NW[9], NW[10], NW[11])
+    nP = 7 * nb
+    nV = 6 * nb
+    Gb = np.empty((7, 7))
+    for b in range(nb):
+        o = 13 * b
+        for i in range(7):
+            for j in range(7):
+                Gb[i, j] = -beta * J[o + i, o + j]
+            Gb[i, i] += 1.0
+        if not small_inv(Gb, Ppi[b], 7):
+            return False
+        for i in range(7):
+            for k in range(6):
+                acc = 0.0
+                for l in range(7):
+                    acc += Ppi[b, i, l] * (-beta * J[o + l, o + 7 + k])
+                T[b, i, k] = acc
+    for i in range(nV):
+        yi = _vy(i)
+        for j in range(nP):
+            GVP[i, j] = -beta * J[yi, _py(j)]
+        for j in range(nV):
+            S[i, j] = -beta * J[yi, _vy(j)]
+        S[i, i] += 1.0
+        for b in range(nb):
+            for k in range(6):
+                acc = 0.0
+                for l in range(7):
+                    acc += GVP[i, 7 * b + l] * T[b, l, k]
+                S[i, 6 * b + k] -= acc
+    mmax = Zi.shape[1]
+    Gz = np.empty((mmax, mmax))
+    GVZ = np.empty((12, mmax))
+    Y = np.empty((mmax, 12))
+    for e in range(zblk.shape[0]):
+        z0 = zblk[e, 0]
+        m = zblk[e, 1]
+        for i in range(m):
+            for j in range(m):
+                Gz[i, j] = -beta * J[z0 + i, z0 + j]
+            Gz[i, i] += 1.0
+            for c in range(14):
+                GZP[e, i, c] = -beta * J[z0 + i, _py(lp[e, c])] if lp[e, c] >= 0 else 0.0
+            for c in range(12):
+                GZV[e, i, c] = -beta * J[z0 + i, _vy(lv[e, c])] if lv[e, c] >= 0 else 0.0
+        if not small_inv(Gz, Zi[e], m):
+            return False
+        for r in range(12):
+            for c in range(m):
+                GVZ[r, c] = -beta * J[_vy(lv[e, r]), z0 + c] if lv[e, r] >= 0 else 0.0
+        for r in range(12):
+            for c in range(m):
+                acc = 0.0
+                for l in range(m):
+                    acc += GVZ[r, l] * Zi[e, l, c]
+                We[e, r, c] = acc
+        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies)
+        for i in range(m):
+            for c in range(12):
+                side = c // 6
+                k = c % 6
+                acc = GZV[e, i, c]
+                if lv[e, c] >= 0:
+                    b = lv[e, c] // 6
+                    for l in range(7):
+                        acc -= GZP[e, i, 7 * side + l] * T[b, l, k]
+                Y[i, c] = acc
+        for r in range(12):
+            if lv[e, r] < 0:
+                continue
+            for c in range(12):
+                if lv[e, c] < 0:
+                    continue
+                acc = 0.0
+                for l in range(m):
+                    acc += We[e, r, l] * Y[l, c]
+                S[lv[e, r], lv[e, c]] -= acc
+    return lu_factor(S, spiv)
+
+
+@njit(cache=True)
+def schur_solve(r, nb, NW):
+    """Solve G d = r in place with the factors of ``schur_factor``."""
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
+                                                           NW[7], NW[8], NW[9], NW[10], NW[11])
+    nP = 7 * nb
+    nV = 6 * nb
+    a = np.empty(nP)
+    for b in range(nb):
+        o = 13 * b
+        for i in range(7):
+            acc = 0.0
+            for l in range(7):
+                acc += Ppi[b, i, l] * r[o + l]
+            a[7 * b + i] = acc
+    rt = np.empty(nV)
+    for i in range(nV):
+        acc = r[_vy(i)]
+        row = GVP[i]
+        for j in range(nP):
+            acc -= row[j] * a[j]
+        rt[i] = acc
+    mmax = Zi.shape[1]
+    bz = np.empty(mmax)
+    for e in range(zblk.shape[0]):
+        z0 = zblk[e, 0]
+        m = zblk[e, 1]
+        for i in range(m):
+            acc = r[z0 + i]
+            for c in range(14):
+                if lp[e, c] >= 0:
+                    acc -= GZP[e, i, c] * a[lp[e, c]]
+            bz[i] = acc
+        for q in range(12):
+            if lv[e, q] >= 0:
+                acc = 0.0
+                for l in range(m):
+                    acc += We[e, q, l] * bz[l]
+                rt[lv[e, q]] -= acc
+    lu_solve(S, spiv, rt)
+    for b in range(nb):
+        o = 13 * b
+        for i in range(7):
+            acc = a[7 * b + i]
+            for k in range(6):
+                acc -= T[b, i, k] * rt[6 * b + k]
+            a[7 * b + i] = acc
+            r[o + i] = acc
+        for k in range(6):
+            r[o + 7 + k] = rt[6 * b + k]
+    for e in range(zblk.shape[0]):
+        z0 = zblk[e, 0]
+        m = zblk[e, 1]
+        for i in range(m):
+            acc = r[z0 + i]
+            for c in range(14):
+                if lp[e, c] >= 0:
+                    acc -= GZP[e, i, c] * a[lp[e, c]]
+            for c in range(12):
+                if lv[e, c] >= 0:
+                    acc -= GZV[e, i, c] * rt[lv[e, c]]
+            bz[i] = acc
+        for i in range(m):
+            acc = 0.0
+            for l in range(m):
+                acc += Zi[e, i, l] * bz[l]
+            r[z0 + i] = acc
+
+
+@njit(cache=True)
 def normalise_quaternions(y, nb):
     for b in range(nb):
         o = 13 * b + 3
@@ -201,7 +403,7 @@ def sensors_eval(t, y, M, W, du, ydot, chi, chf, out):
 
 
 @njit(cache=True)
-def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, chi,
+def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, chi,
               chf, iopt, fopt, out, yout, stats):
     """Fixed-step BDF2 (variable-coefficient after step reductions; BDF1 for the first step or with
     ``order`` = 1) from (t0, y0), sampling the sensors at each ``t_out``.
@@ -268,11 +470,7 @@ def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cpt
                         a[i] = yn[i]
                         y[i] = yn[i]
                 if abs(beta - beta_f) > 1e-9 * beta:  # rounding of the last sub-step must not refactor
-                    for i in range(n):
-                        for j in range(n):
-                            G[i, j] = -beta * J[i, j]
-                        G[i, i] += 1.0
-                    if not lu_factor(G, piv):
+                    if not schur_factor(J, beta, nb, NW):
                         stats[6] = 1
                         hist[2] = -1.0
                         return t
@@ -286,7 +484,7 @@ def integrate(t0, yn, ynm1, hist, J, G, piv, t_out, h, order, M, W, typ, sc, cpt
                     stats[1] += 1
                     for i in range(n):
                         r[i] = -(y[i] - a[i] - beta * f[i])
-                    lu_solve(G, piv, r)
+                    schur_solve(r, nb, NW)
                     err = 0.0
                     for i in range(n):
                         y[i] += r[i]

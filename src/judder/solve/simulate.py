@@ -111,6 +111,30 @@ def _progress_bar(enabled: bool | None):
                     TimeRemainingColumn(), transient=True)
 
 
+def newton_workspace(cm: CompiledModel) -> tuple:
+    """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/kernels.py): the
+    internal-state blocks of the elements with the pose/velocity columns of their two bodies."""
+    nb = cm.nb
+    blocks = [e for e in cm.elements if e.states.stop > e.states.start]
+    nblk = len(blocks)
+    mmax = max([e.states.stop - e.states.start for e in blocks] + [1])
+    zblk = np.zeros((nblk, 4), dtype=np.int64)
+    lp = -np.ones((nblk, 14), dtype=np.int64)
+    lv = -np.ones((nblk, 12), dtype=np.int64)
+    for k, e in enumerate(blocks):
+        bi, bj = e.bodies
+        zblk[k] = [e.states.start, e.states.stop - e.states.start, bi if bi < nb else -1, bj if bj < nb else -1]
+        for side, b in enumerate((bi, bj)):
+            if b < nb:
+                lp[k, 7 * side:7 * side + 7] = 7 * b + np.arange(7)
+                lv[k, 6 * side:6 * side + 6] = 6 * b + np.arange(6)
+    nV, nP = 6 * nb, 7 * nb
+    return (zblk, lp, lv, np.zeros((max(nb, 1), 7, 7)), np.zeros((max(nb, 1), 7, 6)), np.zeros((nV, nP)),
+            np.zeros((nV, nV)), np.zeros(nV, dtype=np.int64), np.zeros((max(nblk, 1), mmax, mmax)),
+            np.zeros((max(nblk, 1), mmax, 14)), np.zeros((max(nblk, 1), mmax, 12)),
+            np.zeros((max(nblk, 1), 12, mmax)))
+
+
 def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, store_states, progress):
     code = cm.code
     n = cm.n
@@ -121,8 +145,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     ynm1 = y_start.copy()
     hist = np.array([0.0, 0.0, -1.0, 0.0])
     J = np.empty((n, n))
-    G = np.empty((n, n))
-    piv = np.zeros(n, dtype=np.int64)
+    NW = newton_workspace(cm)
     stats = np.zeros(8, dtype=np.int64)
     iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age], dtype=np.int64)
     fopt = np.array([opt.rtol])
@@ -130,7 +153,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     per = max(1, int(round(opt.chunk / (ts[1] - ts[0])))) if len(ts) > 1 else 1
     # first call compiles or loads the cached loop; kept out of the timed run
     tc = _time.perf_counter()
-    code.integrate(float(ts[0]), yn, ynm1, hist, J, G, piv, ts[:0], h, order, cm.M, W, cm.typ, cm.sc, cm.cptr,
+    code.integrate(float(ts[0]), yn, ynm1, hist, J, NW, ts[:0], h, order, cm.M, W, cm.typ, cm.sc, cm.cptr,
                    cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
     compile_s = _time.perf_counter() - tc
     wall0 = _time.perf_counter()
@@ -145,7 +168,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
         while k < len(ts):
             k1 = min(len(ts), k + per)
             Yc = Y[k:k1] if store_states else Y
-            t = code.integrate(t, yn, ynm1, hist, J, G, piv, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
+            t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
                                cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
             if stats[6] != 0:
