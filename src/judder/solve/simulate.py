@@ -55,12 +55,17 @@ def output_times(t0: float, t_end: float, step: float, output_rate: float) -> tu
 def simulate(model, t_end: float | None = None, step: float | None = None, output_rate: float | None = None,
              method: str | None = None, t0: float = 0.0, y0: np.ndarray | None = None,
              options: SolverOptions | None = None, progress: bool | None = None, store_states: bool = False,
-             metadata: dict | None = None):
+             metadata: dict | None = None, controller=None):
     """Simulate ``model`` (a Model or CompiledModel) and return a ``judder.results.Result``.
 
     Defaults come from the model's ``simulation`` settings. ``y0`` defaults to the model's initial
     state (use ``judder.solve.statics.equilibrium`` first to start at rest on the springs).
     ``store_states`` adds every state as a channel ``state.<name>``.
+
+    ``controller``: a sampled-data controller (a driver, a speed or deceleration controller), an
+    object with a period ``dt`` [s] and ``__call__(t, y, cm) -> {input name: value}``; it is called
+    every ``dt`` (a multiple of the output interval) and the inputs it returns are held until the
+    next call, as an ECU does. Its outputs become channels ``control.<input>``.
     """
     from judder import __version__
     from judder.results import Result
@@ -77,16 +82,25 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
     if y_start.shape != (cm.n,):
         raise ModelError(f"initial state has {y_start.shape} entries, the model has {cm.n} states")
     wall0 = _time.perf_counter()
+    control_log: dict[str, list] = {}
     if method in ("bdf2", "bdf1"):
         out, Y, stats = _run_fixed(cm, ts, h, 2 if method == "bdf2" else 1, y_start, opt, store_states,
-                                   progress)
+                                   progress, controller, control_log)
     elif method in ("radau", "bdf"):
+        if controller is not None:
+            raise ModelError("a controller needs the fixed-step methods (bdf2, bdf1)", field="simulation.method")
         out, Y, stats = _run_reference(cm, ts, y_start, method.upper() if method == "bdf" else "Radau", opt)
     else:
         raise ModelError(f"unknown method {method!r}; one of bdf2, bdf1, radau, bdf", field="simulation.method")
     wall = stats.get("loop_wall_s", _time.perf_counter() - wall0)
     channels = {n: out[:, k] for k, n in enumerate(cm.channel_names)}
     units = dict(zip(cm.channel_names, cm.channel_units))
+    for name, rows in control_log.items():     # zero-order hold of the controller's outputs
+        tc = np.array([r[0] for r in rows])
+        vc = np.array([r[1] for r in rows])
+        idx = np.clip(np.searchsorted(tc, ts + 1e-12, side="right") - 1, 0, len(tc) - 1)
+        channels[f"control.{name}"] = vc[idx]
+        units[f"control.{name}"] = _unit_of_input(cm, name)
     if store_states:
         for k, n in enumerate(cm.state_names):
             channels[f"state.{n}"] = Y[:, k]
@@ -99,6 +113,23 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
     if metadata:
         meta.update(metadata)
     return Result(t=ts, channels=channels, units=units, metadata=meta)
+
+
+def _unit_of_input(cm: CompiledModel, name: str) -> str:
+    from judder.units import SI_UNITS
+    return SI_UNITS.get(cm.input_units[cm.input_names.index(name)], "")
+
+
+def _apply_control(cm: CompiledModel, values: dict, t: float, log: dict) -> None:
+    """Hold each controlled input at its new value: its signal becomes a constant."""
+    si, sp = cm.M[7], cm.M[8]
+    for name, v in values.items():
+        if name not in cm.input_names:
+            raise ModelError(f"the controller sets unknown input {name!r}; the model has {cm.input_names}")
+        k = cm.input_names.index(name)
+        si[k, 0] = 0
+        sp[k, 0] = float(v)
+        log.setdefault(name, []).append((t, float(v)))
 
 
 def _progress_bar(enabled: bool | None):
@@ -135,7 +166,8 @@ def newton_workspace(cm: CompiledModel) -> tuple:
             np.zeros((max(nblk, 1), 12, mmax)))
 
 
-def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, store_states, progress):
+def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, store_states, progress,
+               controller=None, control_log=None):
     code = cm.code
     n = cm.n
     W = cm.work()
@@ -150,7 +182,13 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age], dtype=np.int64)
     fopt = np.array([opt.rtol])
     # chunks of output samples
-    per = max(1, int(round(opt.chunk / (ts[1] - ts[0])))) if len(ts) > 1 else 1
+    dt_out = ts[1] - ts[0] if len(ts) > 1 else 1.0
+    per = max(1, int(round(opt.chunk / dt_out))) if len(ts) > 1 else 1
+    if controller is not None:
+        per = max(1, int(round(controller.dt / dt_out)))
+        if abs(per * dt_out - controller.dt) > 1e-9 * controller.dt:
+            raise ModelError(f"controller period {controller.dt} s must be a multiple of the output interval "
+                             f"{dt_out} s", field="controller.dt")
     # first call compiles or loads the cached loop; kept out of the timed run
     tc = _time.perf_counter()
     code.integrate(float(ts[0]), yn, ynm1, hist, J, NW, ts[:0], h, order, cm.M, W, cm.typ, cm.sc, cm.cptr,
@@ -165,8 +203,11 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     t = float(ts[0])
     try:
         k = 0
+        saved = (cm.M[7].copy(), cm.M[8].copy())
         while k < len(ts):
             k1 = min(len(ts), k + per)
+            if controller is not None:
+                _apply_control(cm, controller(t, yn, cm), t, control_log)
             Yc = Y[k:k1] if store_states else Y
             t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
                                cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
@@ -183,6 +224,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     finally:
         if bar is not None:
             bar.stop()
+        if controller is not None:   # the model's own signals come back for the next run
+            cm.M[7][:] = saved[0]
+            cm.M[8][:] = saved[1]
     names = ["steps", "rhs_calls", "jacobians", "factorisations", "newton_failures", "step_reductions"]
     d = {k: int(v) for k, v in zip(names, stats[:6])}
     d["compile_or_load_s"] = compile_s
