@@ -17,6 +17,19 @@ th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}figure{margi
 figcaption{font-size:.9em;color:#555}.note{background:#fff8e0;padding:.6em;border-left:4px solid #e0b000}"""
 
 
+# After loading, the page marks on <body> how many figures decoded and any script error, so a
+# headless browser's DOM dump shows whether the report really renders (tests/test_report_browser.py).
+_SELF_CHECK = """<script>
+window.addEventListener('error', function (e) {
+  document.body.setAttribute('data-script-errors', String(e.message || e)); });
+window.addEventListener('load', function () {
+  var imgs = document.querySelectorAll('figure img'), ok = 0;
+  for (var i = 0; i < imgs.length; i++) { if (imgs[i].complete && imgs[i].naturalWidth > 0) ok++; }
+  document.body.setAttribute('data-figures', String(imgs.length));
+  document.body.setAttribute('data-figures-ok', String(ok)); });
+</script>"""
+
+
 def table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}") -> str:
     if not rows:
         return "<p>(none)</p>"
@@ -47,6 +60,7 @@ def write_report(path: str | Path, title: str, sections: list[tuple[str, str]], 
         parts.append(f"<p class='note'>{html.escape(note)}</p>")
     for head, body in sections:
         parts.append(f"<h2>{html.escape(head)}</h2>{body}")
+    parts.append(_SELF_CHECK)
     parts.append("</body></html>")
     write_text(path, "\n".join(parts))
     return Path(path)

@@ -1,0 +1,48 @@
+"""The HTML report renders in headless Chromium with every figure decoded and no script error."""
+
+import os
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from judder.report.html import figure, write_report
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+pytestmark = pytest.mark.skipif(CHROMIUM is None and not os.environ.get("JUDDER_REQUIRE_BROWSER"),
+                                reason="chromium not installed (CI installs it and sets JUDDER_REQUIRE_BROWSER)")
+
+
+def _render(path, tmp_path) -> dict:
+    assert CHROMIUM, "chromium is required here"
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync",
+           f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom", path.resolve().as_uri()]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120).stdout
+    body = re.search(r"<body([^>]*)>", out)
+    assert body, out[:500]
+    return dict(re.findall(r'(data-[\w-]+)="([^"]*)"', body.group(1)))
+
+
+def test_demo_report_renders_with_all_figures(tmp_path):
+    from judder.demo import run_demo
+    run_demo(tmp_path / "demo", progress=False)
+    attrs = _render(tmp_path / "demo" / "report.html", tmp_path)
+    assert "data-script-errors" not in attrs
+    assert int(attrs["data-figures"]) >= 3
+    assert attrs["data-figures-ok"] == attrs["data-figures"]
+
+
+def test_broken_figure_is_detected(tmp_path):
+    good = tmp_path / "good.png"
+    from judder.report.figures import new_figure, save_figure
+    fig = new_figure()
+    fig.subplots().plot([0, 1], [0, 1])
+    save_figure(fig, good)
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"\x89PNG\r\n\x1a\nnot really a png")
+    write_report(tmp_path / "r.html", "check", [("a", figure(good, "good")), ("b", figure(bad, "bad"))])
+    attrs = _render(tmp_path / "r.html", tmp_path)
+    assert attrs["data-figures"] == "2"
+    assert attrs["data-figures-ok"] == "1"
