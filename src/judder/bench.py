@@ -99,6 +99,57 @@ def bench_core(t_sim: float = 1.0, h: float = 5e-4) -> dict:
             "start_s_this_process": t_first}
 
 
+# A representative element of each family for ``bench elements`` (between bodies "a" and "b" at
+# the origin, or on "b" alone). A family module may define BENCH_SPEC to replace or add its own.
+_BENCH_SPECS = {
+    "bushing": {"type": "bushing", "i": "a", "j": "b", "position": [0, 0, 0], "stiffness": [1e5, 1e5, 2e5],
+                "rot_stiffness": [1e3, 1e3, 1e3], "damping": [100, 100, 100], "rot_damping": [1, 1, 1]},
+    "joint": {"type": "joint", "kind": "revolute", "i": "a", "j": "b", "position": [0, 0, 0]},
+    "spring_damper": {"type": "spring_damper", "i": "a", "j": "b", "point_i": [0, 0, 0.3],
+                      "point_j": [0, 0, 0], "stiffness": 2e4, "damping": 1e3},
+    "applied": {"type": "force", "body": "b", "point": [0, 0, 0], "direction": [0, 0, 1], "value": 10.0},
+    "road_spring": {"type": "road_spring", "body": "b", "point": [0, 0, 0], "stiffness": 2e5, "free_length": 0.3},
+}
+
+
+def bench_elements(n: int = 64, calls: int = 2000) -> dict:
+    """Nanoseconds per element evaluation of every registered family: the right-hand side of a model
+    with ``n`` such elements between two bodies, minus the same model without them, over ``n``."""
+    import importlib
+
+    from judder.elements.registry import families
+    from judder.mbs.compile import compile_model
+    from judder.model.schema import Model
+    bodies = {"a": {"mass": 2.0, "inertia": [0.1, 0.1, 0.1], "com": [0, 0, 0.0], "velocity": [1.0, 0, 0]},
+              "b": {"mass": 1.0, "inertia": [0.05, 0.06, 0.07], "com": [0, 0, 0.0], "velocity": [1.0, 0.01, 0],
+                    "angular_velocity": [0.1, 3.0, 0.2]}}
+
+    def per_call(elements) -> float:
+        cm = compile_model(Model.model_validate({"bodies": bodies, "elements": elements}))
+        W = cm.work()
+        y = cm.y0.copy()
+        y[13 + 2] += 1e-3            # a small deflection so every branch computes something
+        ydot = np.empty(cm.n)
+        cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, 10)
+        best = np.inf
+        for _ in range(3):
+            t1 = time.perf_counter()
+            cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, calls)
+            best = min(best, (time.perf_counter() - t1) / calls)
+        return best
+
+    base = per_call({})
+    out = {}
+    for name, fam in families().items():
+        spec = getattr(importlib.import_module(fam.kernel.__module__), "BENCH_SPEC", None) or _BENCH_SPECS.get(name)
+        if spec is None:
+            out[name] = None
+            continue
+        t = per_call({f"e{k}": dict(spec) for k in range(n)})
+        out[name] = max(0.0, (t - base) / n * 1e9)
+    return {"ns_per_element": out, "elements_per_model": n, "baseline_us_per_rhs": base * 1e6}
+
+
 def _start_time() -> float:
     """Wall time of a fresh process to import judder, compile (or load) the model and call f once."""
     code = ("import time; t=time.perf_counter(); from judder.bench import core_model; "
@@ -137,6 +188,14 @@ def register(app: typer.Typer) -> None:
                 + (f"  cold start {res['cold_start_s']:.2f} s\n" if "cold_start_s" in res else "")
                 + f"  warm start {res['warm_start_s']:.2f} s")
         emit(res, as_json, text)
+
+    @bench.command("elements")
+    def elements_cmd(as_json: bool = typer.Option(False, "--json")):
+        """Cost of one element evaluation, per family (ns)."""
+        res = bench_elements()
+        lines = [f"  {k:16s} " + ("   (no benchmark spec)" if v is None else f"{v:8.1f} ns")
+                 for k, v in res["ns_per_element"].items()]
+        emit(res, as_json, "ns per element evaluation:\n" + "\n".join(lines))
 
 
 if __name__ == "__main__":
