@@ -32,14 +32,21 @@ def core_model(n_bodies: int = 12, n_bushings: int = 40, family: str = "auto"):
         a = int(rng.integers(0, n_bodies - 1))
         b = min(n_bodies - 1, a + int(rng.integers(1, 3)))
         pairs.append((f"b{a}", f"b{b}"))
-    use_states = family == "auto" and "bushing_freq" in families()
+    use_states = family == "auto" and "nonlinear_bushing" in families()
     elements = {}
     for k, (i, j) in enumerate(pairs):
         pos = (np.asarray(bodies[j]["com"]) + (np.asarray(bodies[i]["com"]) if i != "ground" else 0.0)) / 2
-        e = {"type": "bushing", "i": i, "j": j, "position": pos.tolist(),
+        e = {"type": "nonlinear_bushing" if use_states else "bushing", "i": i, "j": j, "position": pos.tolist(),
              "orientation": {"rpy": [0.1 * k, 0.05 * k, -0.03 * k]},
              "stiffness": [2e5, 1.5e5, 3e5], "rot_stiffness": [2e3, 2e3, 1e3],
              "damping": [200, 200, 300], "rot_damping": [2, 2, 1]}
+        if use_states:
+            # six internal states per bushing: Bouc-Wen hysteresis in the radial directions, a
+            # frequency-dependent branch in the axial and the three rotational ones
+            e["directions"] = {d: {"dynamic": {"a0": 5e4 if d == "z" else 500.0, "a1": 50.0 if d == "z" else 0.5,
+                                               "b0": 1.0, "b1": 2e-3}} for d in ("z", "rx", "ry", "rz")}
+            for d in ("x", "y"):
+                e["directions"][d] = {"bouc_wen": {"k": 5e4, "alpha": 0.5, "beta": 4e5, "gamma": 1e5, "n": 1.5}}
         elements[f"bush{k}"] = e
     model = Model.model_validate({"name": "bench_core", "bodies": bodies, "elements": elements})
     return model, use_states
