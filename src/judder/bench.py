@@ -116,6 +116,12 @@ _BENCH_SPECS = {
                       "point_j": [0, 0, 0], "stiffness": 2e4, "damping": 1e3},
     "applied": {"type": "force", "body": "b", "point": [0, 0, 0], "direction": [0, 0, 1], "value": 10.0},
     "road_spring": {"type": "road_spring", "body": "b", "point": [0, 0, 0], "stiffness": 2e5, "free_length": 0.3},
+    "nonlinear_bushing": {"type": "nonlinear_bushing", "i": "a", "j": "b", "position": [0, 0, 0],
+                          "stiffness": [1e5, 1e5, 2e5], "rot_stiffness": [1e3, 1e3, 1e3],
+                          "directions": {"x": {"bouc_wen": {"k": 5e4, "alpha": 0.5, "beta": 4e5, "gamma": 1e5,
+                                                            "n": 1.5}},
+                                         "y": {"curve": {"x": [-0.004, 0.0, 0.004], "f": [-600.0, 0.0, 800.0]}},
+                                         "z": {"dynamic": {"a0": 5e4, "a1": 50.0, "b0": 1.0, "b1": 2e-3}}}},
 }
 
 

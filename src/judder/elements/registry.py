@@ -9,10 +9,19 @@ from judder.elements.base import Family
 
 _MODULES = [
     "judder.elements.bushing",
+    "judder.elements.bushing_nonlinear",
     "judder.elements.joint",
     "judder.elements.spring_damper",
     "judder.elements.applied",
     "judder.elements.road_spring",
+    "judder.elements.tire_mf",
+    "judder.elements.coil_spring",
+    "judder.elements.damper",
+    "judder.elements.rack_pinion",
+    "judder.elements.column",
+    "judder.elements.hands",
+    "judder.elements.wheel_bearing",
+    "judder.elements.brake",
 ]
 
 

@@ -30,12 +30,12 @@ def cache_dir() -> Path:
 
 
 def _source_hash() -> str:
+    """Hash of every judder source file. Kernels call compiled helpers anywhere in the package (the
+    tyre's Magic Formula, road profiles); Numba's cache of the generated module would not notice a
+    change in any of them, so any change makes a new module."""
     h = hashlib.sha256()
-    files = sorted((_PKG / "elements").glob("*.py")) + sorted((_PKG / "mbs").glob("*.py"))
-    files += [_TEMPLATE]
-    extra = [Path(importlib.util.find_spec(f.kernel.__module__).origin) for f in families().values()]
-    for f in sorted(set(files) | set(extra)):
-        h.update(f.name.encode())
+    for f in sorted(_PKG.rglob("*.py")):
+        h.update(str(f.relative_to(_PKG)).encode())
         h.update(f.read_bytes())
     import numba
     h.update(numba.__version__.encode())
@@ -58,8 +58,8 @@ def _source() -> str:
               "    ydot[:] = 0.0"]
     for k, _f in enumerate(fams):
         lines.append(f"    if rng[{k}, 1] > rng[{k}, 0]:")
-        lines.append(f"        _k{k}(t, y, u, ip[rng[{k}, 0]:rng[{k}, 1]], fp[rng[{k}, 0]:rng[{k}, 1]], tab, kin, F,"
-                     " ydot, eout)")
+        lines.append(f"        _k{k}(t, y, u, ip[rng[{k}, 0]:rng[{k}, 1]], fp[rng[{k}, 0]:rng[{k}, 1]], tab, "
+                     "kin, F, ydot, eout)")
     lines += ["    body_dynamics(y, nb, bp, grav, kin, F, ydot)", "", ""]
     tpl = _TEMPLATE.read_text()
     body = tpl[tpl.index(_MARK) + len(_MARK):]

@@ -26,7 +26,7 @@ from judder.model.errors import at
 from judder.model.yamlio import Loc, SourceMap
 
 POINT_KEYS = {"com", "position", "point", "point_i", "point_j"}
-POLAR_KEYS = {"velocity", "preload"}
+POLAR_KEYS = {"velocity", "preload", "spin_axis", "forward"}
 AXIAL_KEYS = {"angular_velocity", "preload_torque"}
 MATRIX6_KEYS = {"stiffness_matrix", "damping_matrix"}
 S = (1, -1, 1)
