@@ -40,6 +40,7 @@ SI_UNITS: dict[str, str] = {
     "power": "W",
     "energy": "J",
     "area": "m^2",
+    "density": "kg/m^3",
 }
 
 

@@ -22,6 +22,7 @@ _MODULES = [
     "judder.elements.hands",
     "judder.elements.wheel_bearing",
     "judder.elements.brake",
+    "judder.elements.aero",
 ]
 
 
