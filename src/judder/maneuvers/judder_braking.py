@@ -1,0 +1,187 @@
+"""The judder braking maneuver (paper J §3): straight-line braking from 180 to 70 km/h at 0.2 g with
+brake torque variation on the front discs.
+
+A sampled-data deceleration controller (100 Hz, as a brake ECU) sets the total mean brake torque:
+feed-forward ``m a r`` plus a PI correction on the speed error against ``v_ref(t) = v0 - a t``; the
+disc brakes share it through their ``scale`` (paper J: 80 % front, 20 % rear). Order-based BTV
+``dM sin(n theta + phase)`` acts on the front brakes, left and right in antiphase, with ``dM`` a
+fraction of the nominal front-wheel mean torque (paper J: 13.7 of 140 kgf m).
+
+The run starts from static equilibrium at rest, sets every body to the initial speed and the
+wheels to free rolling, then runs a pre-roll (brake torque ramped in, suspension settled) that is
+not part of the result: the recorded run starts at 180 km/h with the brakes already applied.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from judder.errors import ModelError
+from judder.mbs.compile import CompiledModel, compile_model
+from judder.mbs.rotations import quat_matrix
+from judder.model.schema import Model
+
+G = 9.80665
+KMH = 1 / 3.6
+
+
+@dataclass
+class JudderBraking:
+    v_start_kmh: float = 180.0
+    v_end_kmh: float = 70.0
+    deceleration_g: float = 0.2
+    front_share: float = 0.8                  # of the total brake torque (paper J)
+    btv_orders: tuple[int, ...] = (1,)
+    btv_ratio: float = 13.7 / 140.0           # dM / M0 (paper J: 13.7 and 140 kgf m)
+    btv_phase_deg: dict = field(default_factory=lambda: {"left": 0.0, "right": 180.0})
+    btv_axle: str = "front"
+    step: float = 5e-4
+    output_rate: float = 1000.0
+    control_dt: float = 0.01
+    pre_roll: float = 1.0
+    ramp: float = 0.5                         # brake torque ramp-in during the pre-roll
+    chassis: str = "body"
+    brake_input: str = "brake_demand"
+    speed_gain: float = 2.0                   # 1/s: speed error corrected in about 0.5 s
+    integral_gain: float = 1.0                # 1/s^2
+
+    @property
+    def duration(self) -> float:
+        return (self.v_start_kmh - self.v_end_kmh) * KMH / (self.deceleration_g * G)
+
+
+def _brakes(model: Model) -> list[str]:
+    return [n for n, e in model.elements.items() if e.type == "disc_brake"]
+
+
+def _side(name: str) -> str:
+    low = name.lower()
+    return "left" if "left" in low or low.endswith("_l") or "_fl" in low or "_rl" in low else "right"
+
+
+def prepare_model(model: Model, m: JudderBraking, mean_front_torque: float) -> Model:
+    """The car with one brake-demand input shared by its disc brakes and BTV on one axle."""
+    brakes = _brakes(model)
+    if not brakes:
+        raise ModelError("the judder maneuver needs disc brakes (elements of type disc_brake)")
+    if m.chassis not in model.bodies:
+        raise ModelError(f"no chassis body {m.chassis!r}", field="bodies")
+    d = model.model_dump(mode="python")
+    d["inputs"][m.brake_input] = {"dimension": "torque", "signal": {"type": "constant", "value": 0.0}}
+    front = [b for b in brakes if "front" in b.lower()]
+    rear = [b for b in brakes if b not in front]
+    if not front:
+        raise ModelError("cannot tell the front brakes: their names must contain 'front'")
+    for b in brakes:
+        e = d["elements"][b]
+        e["input"] = m.brake_input
+        e["scale"] = (m.front_share / len(front)) if b in front else ((1 - m.front_share) / max(len(rear), 1))
+        e["value"] = 0.0
+        on_axle = (b in front) == (m.btv_axle == "front")
+        phase = math.radians(m.btv_phase_deg[_side(b)])
+        e["btv"] = ([{"order": n, "amplitude": m.btv_ratio * mean_front_torque, "phase": phase}
+                     for n in m.btv_orders] if on_axle else [])
+        e["btv_mode"] = "order"
+    return Model.model_validate(d)
+
+
+def total_mass(cm: CompiledModel) -> float:
+    return float(cm.M[1][:cm.nb, 0].sum())
+
+
+def rolling_start(cm: CompiledModel, y_static: np.ndarray, v0: float) -> np.ndarray:
+    """Every body at ``v0`` forward, every tyred wheel spinning at free rolling (v0 / Re)."""
+    y = y_static.copy()
+    for b in range(cm.nb):
+        y[13 * b + 7:13 * b + 10] = (v0, 0.0, 0.0)
+        y[13 * b + 10:13 * b + 13] = 0.0
+    eo = cm.element_outputs(0.0, y_static)
+    for e in cm.elements:
+        spec = cm.model.elements[e.name]
+        if spec.type not in ("tire",):
+            continue
+        b = e.bodies[1]
+        a = np.asarray(spec.spin_axis, float)
+        fwd = np.asarray(spec.forward, float)
+        if np.cross(fwd, a)[2] < 0:           # turn the axis to point left of forward
+            a = -a
+        re = float(eo[e.outputs][e.output_names.index("Re")]) if "Re" in e.output_names else 0.3
+        wg = v0 / re * a / np.linalg.norm(a)
+        R = quat_matrix(y[13 * b + 3:13 * b + 7])
+        y[13 * b + 10:13 * b + 13] = R.T @ wg
+    return y
+
+
+class DecelerationController:
+    """Total mean brake torque for a constant deceleration: feed-forward plus PI on speed error."""
+
+    def __init__(self, m: JudderBraking, mass: float, radius: float, chassis_index: int, v0: float,
+                 t_start: float = 0.0, ramp: float = 0.0):
+        self.dt = m.control_dt
+        self.m, self.mass, self.r = m, mass, radius
+        self.b = chassis_index
+        self.v0, self.t0, self.ramp = v0, t_start, ramp
+        self.a = m.deceleration_g * G
+        self.integral = 0.0
+        self.log: list[tuple[float, float, float]] = []
+
+    def v_ref(self, t: float) -> float:
+        tau = t - self.t0
+        if self.ramp > 0 and tau < self.ramp:       # deceleration ramped in
+            return self.v0 - 0.5 * self.a * tau * tau / self.ramp
+        return self.v0 - self.a * (tau - 0.5 * self.ramp)
+
+    def __call__(self, t, y, cm):
+        v = float(y[13 * self.b + 7])
+        tau = t - self.t0
+        a_ref = self.a * min(1.0, tau / self.ramp) if self.ramp > 0 else self.a
+        err = v - self.v_ref(t)
+        self.integral += err * self.dt
+        k = self.mass * self.r
+        torque = k * (a_ref + self.m.speed_gain * err + self.m.integral_gain * self.integral)
+        self.log.append((t, v, torque))
+        return {self.m.brake_input: max(0.0, torque)}
+
+
+def run(model: Model | None = None, maneuver: JudderBraking | None = None, progress: bool | None = None,
+        overrides: dict | None = None):
+    """Run the maneuver on ``model`` (default: the shipped car) and return its Result."""
+    from judder.solve.simulate import simulate
+    from judder.solve.statics import equilibrium
+    m = maneuver or JudderBraking()
+    if model is None:
+        from judder.model.load import load_model
+        from judder.vehicle.car import default_car_path
+        model = load_model(default_car_path(), overrides)
+    a = m.deceleration_g * G
+    v0 = m.v_start_kmh * KMH
+    mass = sum(b.mass for b in model.bodies.values())
+    radius = 0.3
+    mean_front = mass * a * radius * m.front_share / 2
+    cm = compile_model(prepare_model(model, m, mean_front))
+    st = equilibrium(cm)
+    chassis = cm.body_names.index(m.chassis)
+    # pre-roll from a slightly higher speed so the recorded run starts at v0
+    v_pre = v0 + a * (m.pre_roll - 0.5 * m.ramp)
+    y = rolling_start(cm, st.y, v_pre)
+    radius = _mean_rolling_radius(cm, st.y) or radius
+    ctrl = DecelerationController(m, total_mass(cm), radius, chassis, v_pre, t_start=-m.pre_roll, ramp=m.ramp)
+    pre = simulate(cm, t0=-m.pre_roll, t_end=0.0, step=m.step, output_rate=m.output_rate, y0=y,
+                   controller=ctrl, progress=False)
+    y0 = np.asarray(pre.metadata["final_state"])
+    res = simulate(cm, t0=0.0, t_end=m.duration, step=m.step, output_rate=m.output_rate, y0=y0,
+                   controller=ctrl, progress=progress,
+                   metadata={"maneuver": {"name": "judder_braking", **asdict(m)},
+                             "statics_residual_force_N": st.residual_force,
+                             "pre_roll_wall_s": pre.metadata["wall_time_s"]})
+    return res, cm
+
+
+def _mean_rolling_radius(cm: CompiledModel, y) -> float | None:
+    eo = cm.element_outputs(0.0, y)
+    rs = [float(eo[e.outputs][e.output_names.index("Re")]) for e in cm.elements
+          if cm.model.elements[e.name].type == "tire" and "Re" in e.output_names]
+    return float(np.mean(rs)) if rs else None
