@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from core_models import bushing_energy, chain, kinetic_energy
 from scipy.special import ellipk
 
-from core_models import bushing_energy, chain, kinetic_energy
 from judder.mbs.compile import compile_model
 from judder.model.schema import Model
 from judder.solve.simulate import simulate
@@ -128,7 +128,7 @@ def test_undamped_bushing_energy_drift_vanishes_with_step():
     for h in (1e-3, 5e-4, 2.5e-4):
         res = simulate(cm, t_end=1.0, step=h, output_rate=100, store_states=True)
         Y = np.column_stack([res[f"state.{n}"] for n in cm.state_names])
-        rmax = max(np.abs(res[f"state.b0.q_x"]).max(), np.abs(res[f"state.b0.q_y"]).max())
+        rmax = max(np.abs(res["state.b0.q_x"]).max(), np.abs(res["state.b0.q_y"]).max())
         E = np.array([kinetic_energy(cm, y) + bushing_energy(cm, t, y) for t, y in zip(res.t, Y)])
         drifts.append(np.abs(E - E0).max() / E0)
     assert rmax > 0.2          # the rotations are finite (|q_vec| = sin(angle/2))

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from core_models import quarter_car
 from scipy.linalg import eig
 
-from core_models import quarter_car
 from judder.analysis.linear import frf, modes
 from judder.errors import SimulationError
 from judder.mbs.compile import compile_model

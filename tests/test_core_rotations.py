@@ -4,8 +4,15 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from judder.mbs.rotations import (frame_from_axes, matrix_rpy, matrix_to_quat, quat_matrix, quat_mul,
-                                  rotvec_from_matrix, rpy_matrix)
+from judder.mbs.rotations import (
+    frame_from_axes,
+    matrix_rpy,
+    matrix_to_quat,
+    quat_matrix,
+    quat_mul,
+    rotvec_from_matrix,
+    rpy_matrix,
+)
 
 floats = st.floats(-1.0, 1.0, allow_nan=False)
 quats = st.tuples(floats, floats, floats, floats).filter(lambda q: np.linalg.norm(q) > 0.1)

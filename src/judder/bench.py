@@ -25,7 +25,8 @@ def core_model(n_bodies: int = 12, n_bushings: int = 40, family: str = "auto"):
     rng = np.random.default_rng(7)
     bodies = {}
     for k in range(n_bodies):
-        bodies[f"b{k}"] = {"mass": 5.0 + k, "inertia": [0.1 + 0.01 * k, 0.12, 0.15], "com": [0.3 * k, 0.1 * (k % 3), 0.0]}
+        bodies[f"b{k}"] = {"mass": 5.0 + k, "inertia": [0.1 + 0.01 * k, 0.12, 0.15],
+                           "com": [0.3 * k, 0.1 * (k % 3), 0.0]}
     pairs = [("ground", "b0")] + [(f"b{k - 1}", f"b{k}") for k in range(1, n_bodies)]
     # further bushings between near neighbours, as in a suspension (two or three bushings per link)
     while len(pairs) < n_bushings:
@@ -192,7 +193,8 @@ def register(app: typer.Typer) -> None:
             res["cold_start_s"] = _start_time()
         res["warm_start_s"] = _start_time()
         res.update(bench_core(t_sim=t_sim))
-        text = (f"{res['model']['states']} states ({res['model']['bodies']} bodies, {res['model']['bushings']} bushings)\n"
+        md = res["model"]
+        text = (f"{md['states']} states ({md['bodies']} bodies, {md['bushings']} bushings)\n"
                 f"  rhs      {res['us_per_rhs']:8.2f} us\n  jacobian {res['us_per_jacobian']:8.1f} us "
                 f"({res['model']['jacobian_colours']} colours)\n  factor   {res['us_per_factorisation']:8.1f} us\n"
                 f"  solve    {res['us_per_newton_solve']:8.2f} us\n"

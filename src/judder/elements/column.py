@@ -27,7 +27,7 @@ from pydantic import model_validator
 from judder.elements._axial import axial_torque, axis_rate, poly_stop, smooth_coulomb
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, Family, Packed
 from judder.elements.bushing import frame_fp
-from judder.model.quantity import Q, Angle, RotDamping, Torque
+from judder.model.quantity import Angle, Q, RotDamping, Torque
 from judder.model.schema import Orientation, PointRef, Strict
 
 AngularVelocity = Q("angular_velocity")

@@ -28,7 +28,7 @@ from judder.elements._axial import axial_torque, smooth_coulomb
 from judder.elements._geom import add_force, add_torque, body_frame, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.elements.bushing import frame_fp
-from judder.model.quantity import Q, Damping, Length, RotDamping, RotStiffness, Stiffness, Torque
+from judder.model.quantity import Damping, Length, Q, RotDamping, RotStiffness, Stiffness, Torque
 from judder.model.schema import Orientation, PointRef, Strict
 
 _P0 = 1e-6

@@ -102,10 +102,11 @@ def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_
     for i, inp in enumerate(lin.input_names):
         for o, outp in enumerate(lin.output_names):
             h = H[:, o, i]
+            in_unit = SI_UNITS[cm.input_units[cm.input_names.index(inp)]]
             k = int(np.argmax(np.abs(h)))
             resp[f"{outp}/{inp}"] = {"magnitude": np.abs(h).tolist(), "phase_deg": np.degrees(np.angle(h)).tolist(),
                                      "peak_hz": float(f[k]), "peak_magnitude": float(abs(h[k])),
-                                     "unit": f"{lin.output_units[o]}/{SI_UNITS[cm.input_units[cm.input_names.index(inp)]]}"}
+                                     "unit": f"{lin.output_units[o]}/{in_unit}"}
     return {"model": cm.model.name, "frequency_hz": f.tolist(), "responses": resp}
 
 

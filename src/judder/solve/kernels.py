@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from judder.mbs.signals import eval_inputs  # noqa: E402  (imported again by the generated module)
+
 rhs = None  # bound to the generated right-hand side in the generated module
 
 # --- BEGIN KERNELS ---
@@ -575,7 +577,7 @@ def repeat_rhs(t, y, M, W, ydot, ncalls):
     """Call the right-hand side ``ncalls`` times (for benchmarks without Python call overhead)."""
     du = np.zeros(0)
     s = 0.0
-    for k in range(ncalls):
+    for _k in range(ncalls):
         f_eval(t, y, M, W, du, ydot)
         s += ydot[0]
     return s
