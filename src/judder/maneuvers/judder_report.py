@@ -1,0 +1,142 @@
+"""Analysis and report of a judder braking run: RMS (whole run and against speed), spectra and
+peaks, waterfall against vehicle speed with the wheel-order lines, order cuts, modes; figures,
+``summary.json`` and a self-contained ``report.html``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from judder.io import write_text
+
+KMH = 3.6
+
+
+@dataclass
+class PathSensors:
+    """Channels of the judder path on the default car (paper J's measurement points)."""
+    sensors: dict = field(default_factory=lambda: {
+        "tie rod (outer end), lateral": "front_left.tie_rod_outer.acc_lat",
+        "rack housing, lateral": "steering.rack_housing.acc_lat",
+        "steering wheel rim (12 o'clock), tangential": "steering.steering_wheel_rim.acc_lat",
+        "knuckle, fore-aft": "front_left.knuckle_centre.acc_fore_aft",
+    })
+    speed: str = "body.vel_x"
+    wheel_angle: str = "front_left.brake.theta"
+    brake_torque: str = "front_left.brake.torque"
+    steering_angle: str = "steering.hands.angle"
+    steering_torque: str = "steering.hands.torque"
+    target: str = "steering wheel rim (12 o'clock), tangential"
+
+
+def _peaks(res, ch, n=3):
+    from judder.analysis.signals import amplitude_spectrum_of, peaks
+    f, a = amplitude_spectrum_of(res, ch, df=0.25)
+    m = f >= 0.5
+    tab = peaks(f[m], a[m], n=n, min_distance=1.0)
+    return [{"frequency_hz": float(r.frequency), "amplitude": float(r.amplitude)} for r in tab.itertuples()]
+
+
+def analyse(res, ps: PathSensors | None = None) -> dict:
+    """Numbers of the run: RMS per sensor (mean removed), peak frequencies, RMS in speed bins,
+    order-1 and order-2 amplitudes at their maxima."""
+    from judder.analysis.orders import order_cuts_of
+    from judder.analysis.signals import rms_in_bins_of, rms_of
+    ps = ps or PathSensors()
+    speed_kmh = res[ps.speed] * KMH
+    out = {"speed_kmh": {"start": float(speed_kmh[0]), "end": float(speed_kmh[-1])},
+           "mean_deceleration_g": float((res[ps.speed][0] - res[ps.speed][-1]) / (res.t[-1] - res.t[0]) / 9.80665),
+           "sensors": {}}
+    edges = np.arange(70.0, 181.0, 10.0)
+    for label, ch in ps.sensors.items():
+        if ch not in res.channels:
+            continue
+        res_k = res
+        bins = rms_in_bins_of(res_k, ch, ps.speed, edges / KMH, detrend="constant")
+        d = {"channel": ch, "unit": res.unit(ch), "rms": rms_of(res, ch, detrend="constant"),
+             "peaks": _peaks(res, ch), "rms_by_speed_kmh": dict(zip([f"{c * KMH:.0f}" for c in bins.centres],
+                                                                     [float(x) for x in bins.rms]))}
+        if ps.wheel_angle in res.channels:
+            cuts = order_cuts_of(res, ch, angle=ps.wheel_angle, ref=ps.speed, orders=(1, 2), revs=8, weight="hann")
+            for k, n in enumerate(cuts.orders):
+                a = cuts.amplitude[:, k]
+                i = int(np.argmax(a))
+                d[f"order{int(n)}_max"] = {"amplitude": float(a[i]), "speed_kmh": float(cuts.ref[i] * KMH)}
+        out["sensors"][label] = d
+    return out
+
+
+def figures(res, out: Path, ps: PathSensors | None = None) -> dict:
+    from judder.analysis.orders import order_cuts_of, waterfall_of
+    from judder.analysis.signals import amplitude_spectrum_of
+    from judder.report import figures as fg
+    ps = ps or PathSensors()
+    chans = [c for c in ps.sensors.values() if c in res.channels]
+    figs = {}
+    th = [c for c in (ps.speed, ps.brake_torque, *chans) if c in res.channels]
+    figs["time"] = fg.time_histories(res, th, out / "time_histories.png", title="judder braking")
+    spec = {}
+    for label, ch in ps.sensors.items():
+        if ch in res.channels:
+            spec[label] = amplitude_spectrum_of(res, ch, df=0.25)
+    figs["spectra"] = fg.spectra(spec, out / "spectra.png", ylabel="amplitude [m/s^2 peak]", xlim=(0, 80))
+    target = ps.sensors[ps.target]
+    if ps.wheel_angle in res.channels and target in res.channels:
+        wf = waterfall_of(res, target, angle=ps.wheel_angle, ref=ps.speed, df=1.0)
+        wf.ref = wf.ref * KMH
+        figs["waterfall"] = fg.waterfall(wf, out / "waterfall.png", orders=(1, 2), ylabel="vehicle speed [km/h]",
+                                         fmax=80, unit="m/s^2", title="steering wheel: waterfall")
+        cuts = order_cuts_of(res, target, angle=ps.wheel_angle, ref=ps.speed, orders=(1, 2), revs=8, weight="hann")
+        cuts.ref = cuts.ref * KMH
+        figs["orders"] = fg.order_cuts(cuts, out / "order_cuts.png", xlabel="vehicle speed [km/h]",
+                                       unit="m/s^2", title="steering wheel: order cuts")
+    return figs
+
+
+def write(res, out: str | Path, extra: dict | None = None, ps: PathSensors | None = None,
+          parameters: dict | None = None, note: str | None = None) -> dict:
+    """Write result.parquet, figures, summary.json and report.html into ``out``; returns the summary."""
+    from judder.report.html import figure, table, write_report
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ps = ps or PathSensors()
+    res.save(out / "result.parquet")
+    summary = {"analysis": analyse(res, ps), "simulation": {
+        "t_end": float(res.t[-1]), "wall_time_s": res.metadata.get("wall_time_s"),
+        "real_time_factor": res.metadata.get("real_time_factor"), "stats": res.metadata.get("stats")}}
+    summary.update(extra or {})
+    figs = figures(res, out, ps)
+    write_text(out / "summary.json", json.dumps(summary, indent=2, default=float))
+    rows = []
+    for label, d in summary["analysis"]["sensors"].items():
+        pk = ", ".join(f"{p['frequency_hz']:.1f}" for p in d["peaks"])
+        rows.append({"sensor": label, "RMS [m/s^2]": d["rms"], "spectral peaks [Hz]": pk,
+                     "order 1 max [m/s^2]": d.get("order1_max", {}).get("amplitude", float("nan")),
+                     "at [km/h]": d.get("order1_max", {}).get("speed_kmh", float("nan"))})
+    sim = summary["simulation"]
+    sections = [("Summary", table(rows) + table([
+        {"quantity": "speed start / end [km/h]",
+         "value": f"{summary['analysis']['speed_kmh']['start']:.1f} / {summary['analysis']['speed_kmh']['end']:.1f}"},
+        {"quantity": "mean deceleration [g]", "value": summary["analysis"]["mean_deceleration_g"]},
+        {"quantity": "simulated time [s]", "value": sim["t_end"]},
+        {"quantity": "wall time [s]", "value": sim["wall_time_s"]},
+        {"quantity": "real-time factor", "value": sim["real_time_factor"]}]))]
+    if "modes" in summary:
+        sections.append(("Main modes (standing car)", table(summary["modes"])))
+    if "static_loads" in summary:
+        sections.append(("Static wheel loads [N]", table([{"wheel": k, "load": v}
+                                                          for k, v in summary["static_loads"].items()])))
+    captions = {"time": "Speed, brake torque and accelerations along the path",
+                "spectra": "Amplitude spectra (whole run)",
+                "waterfall": "Steering-wheel acceleration against vehicle speed; dashed: wheel orders 1 and 2",
+                "orders": "Order cuts of the steering-wheel acceleration"}
+    for k, p in figs.items():
+        sections.append((captions[k].split(";")[0], figure(p, captions[k])))
+    if parameters:
+        sections.append(("Model parameters", table([{"parameter": k, "value": v} for k, v in parameters.items()])))
+    write_report(out / "report.html", "judder: brake judder run", sections, note=note)
+    return summary
