@@ -74,11 +74,15 @@ def compiled_module():
     global _loaded
     if _loaded is not None:
         return _loaded
-    name = f"judder_gen_{_source_hash()}"
+    src = _source()
+    # the name covers the generated text too: a process whose registry predates an edit writes a
+    # module under another name instead of a stale one under the current name
+    digest = hashlib.sha256((_source_hash() + src).encode()).hexdigest()[:16]
+    name = f"judder_gen_{digest}"
     path = cache_dir() / f"{name}.py"
     if not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_text(_source())
+        tmp.write_text(src)
         os.replace(tmp, path)
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)

@@ -25,7 +25,7 @@ from typing import Any
 from judder.model.errors import at
 from judder.model.yamlio import Loc, SourceMap
 
-POINT_KEYS = {"com", "position", "point", "point_i", "point_j"}
+POINT_KEYS = {"com", "position", "point", "point_i", "point_j", "center"}
 POLAR_KEYS = {"velocity", "preload", "spin_axis", "forward"}
 AXIAL_KEYS = {"angular_velocity", "preload_torque"}
 MATRIX6_KEYS = {"stiffness_matrix", "damping_matrix"}

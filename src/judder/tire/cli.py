@@ -48,6 +48,39 @@ def eval_cmd(file: Path = typer.Argument(..., help=".tir property file"),
     emit({k: r[k] for k in keys} | {"inputs": r["inputs"]}, as_json, text)
 
 
+@tire_app.command("rig")
+def rig_cmd(file: Path = typer.Argument(..., help=".tir property file"),
+            test: str = typer.Option("slip-step", "--test", help="slip-step or vertical-sine"),
+            speed: float = typer.Option(20.0, "--speed", help="belt speed [m/s]"),
+            fz: float = typer.Option(4000.0, "--fz", help="vertical load [N]"),
+            alpha: float = typer.Option(1.0, "--alpha-deg", help="slip-step: slip angle [deg]"),
+            amplitude: float = typer.Option(0.002, "--amplitude", help="vertical-sine: hub amplitude [m]"),
+            frequency: float = typer.Option(10.0, "--frequency", help="vertical-sine: frequency [Hz]"),
+            as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
+    """Dynamic rig: the tyre element on a flat track (multibody simulation), transient response."""
+    from judder.cli import emit
+    from judder.errors import ModelError
+    from judder.tire.dynrig import run
+    if not file.is_file():
+        raise ModelError("tyre property file not found", file=str(file))
+    if test == "slip-step":
+        r = run(file, test, speed=speed, fz=fz, alpha=math.radians(alpha))
+        text = (f"slip step {alpha:g} deg at {speed:g} m/s, Fz {r['fz_mean']:.0f} N: Fy {r['fy_before']:.1f}"
+                f" -> {r['fy_after']:.1f} N\n  lag time constant {r['tau_fit'] * 1e3:.3f} ms (fit),"
+                f" {r['tau_63'] * 1e3:.3f} ms (63 %); sigma_y/V = {r['tau_expected'] * 1e3:.3f} ms"
+                f" (sigma_y {r['sigma_y']:.4f} m)")
+    elif test == "vertical-sine":
+        r = run(file, test, speed=speed, fz=fz, amplitude=amplitude, frequency=frequency)
+        text = (f"vertical sine {amplitude * 1e3:g} mm at {frequency:g} Hz, {speed:g} m/s, mean Fz"
+                f" {r['fz_mean']:.0f} N:\n  dynamic stiffness {r['dynamic_stiffness']:.5g} N/m"
+                f" (expected {r['dynamic_stiffness_expected']:.5g}), phase {math.degrees(r['phase']):.3f} deg"
+                f" (expected {math.degrees(r['phase_expected']):.3f}), lag {r['lag_time'] * 1e3:.3f} ms")
+    else:
+        raise ModelError(f"unknown rig test {test!r}; one of slip-step, vertical-sine", field="--test")
+    r.pop("result")
+    emit(r, as_json, text)
+
+
 def register(app: typer.Typer) -> None:
     """Add the ``tire`` sub-app to the root app."""
     app.add_typer(tire_app, name="tire")

@@ -1,0 +1,185 @@
+"""Dynamic tyre rig: a wheel on a flat track (a moving belt) at constant speed, in the multibody core.
+
+The wheel spins on a stiff revolute joint in a hub; the hub slides vertically on a translational joint
+to ground and its height is held by a stiff actuator (a ``road_spring`` of 1e8 N/m following the
+input ``hub_z``). The belt moves at ``-speed`` along x (so the wheel rolls forward at ``speed``
+relative to it) and its lateral velocity is the input ``belt_vy``: a step of it is a slip-angle
+step, ``tan(alpha) = -belt_vy / speed``. Gravity is off, so the vertical load is set by the hub
+height alone (found from the file's loaded radius at ``fz``).
+
+- ``slip_step``: alpha steps from 0 to ``alpha`` at ``t_step``; the lateral force lags with the time
+  constant ``sigma_y / V`` of the transient slip model (measured by a log-linear fit of the
+  normalised response between 10 % and 90 %, and by the 63.2 % crossing);
+- ``vertical_sine``: hub height ``z0 + A sin(2 pi f t)``; Fz amplitude and phase against the
+  measured hub motion (dynamic vertical stiffness, damping phase).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from judder.model.schema import Model
+from judder.tire import load_tir
+from judder.tire.mf import evaluate, relaxation_lengths
+
+ACT_K = 1e8          # hub actuator stiffness [N/m]: 40 um under a 4 kN load
+ACT_C = 2e4          # its damping: hub mode (~500 Hz) damped, < 1 deg phase at 10 Hz
+HUB_MASS = 1.0
+
+
+def rig_model(tir: str | Path, *, speed: float, fz: float, hub_z=None, belt_vy=None,
+              slip: str = "transient", mass: float | None = None, hub: str = "position",
+              bearing: str = "revolute", drive_torque: float = 0.0, road: dict | None = None,
+              spin_axis=(0.0, 1.0, 0.0), gravity: bool = False, tire: dict | None = None
+              ) -> tuple[Model, dict]:
+    """The rig as a Model and its operating point (z0, Re, omega0, params).
+
+    ``hub_z``/``belt_vy``: signal dicts for the inputs (default constant 0). ``hub``: ``position``
+    (stiff actuator, Fz set by the height) or ``load`` (the hub slides freely, a constant force
+    ``fz`` pushes it down). ``bearing``: ``revolute`` or ``fixed`` (a locked wheel).
+    ``drive_torque`` acts on the wheel against the hub. ``road`` replaces the flat belt (its
+    ``velocity`` defaults to the belt's); ``tire`` adds fields to the tyre element."""
+    P = load_tir(tir)
+    op = evaluate(P, fz=max(fz, 1.0), vx=speed)
+    z0 = float(op["Rl"])
+    re = float(op["Re"])
+    m = mass if mass is not None else (P["MASS"] if P["MASS"] > 0 else 10.0)
+    iyy = P["IYY"] if P["IYY"] > 0 else 0.5 * m * P["UNLOADED_RADIUS"] ** 2
+    ixx = P["IXX"] if P["IXX"] > 0 else 0.6 * iyy
+    w0 = speed / re if bearing == "revolute" else 0.0
+    from judder.elements.tire_mf import side_of
+    try:        # spin about the tyre's own axis (a toed or cambered wheel)
+        a_left = side_of((tire or {}).get("spin_axis", spin_axis), (1.0, 0.0, 0.0))[0]
+    except ValueError:      # left for the element's pack to report
+        a_left = np.array([0.0, 1.0, 0.0])
+    inputs = {"hub_z": {"dimension": "length", "signal": hub_z or {"type": "constant", "value": 0.0}},
+              "belt_vy": {"dimension": "velocity", "signal": belt_vy or {"type": "constant", "value": 0.0}}}
+    rd = {"type": "flat", "velocity": [-speed, 0, 0], "velocity_inputs": [None, "belt_vy"]}
+    rd.update(road or {})
+    elements = {
+        "slide": {"type": "joint", "kind": "translational", "i": "ground", "j": "hub",
+                  "position": [0, 0, z0], "orientation": {"z_axis": [0, 0, 1]}},
+        "bearing": {"type": "joint", "kind": bearing, "i": "hub", "j": "wheel",
+                    "position": [0, 0, z0], "orientation": {"z_axis": [0, 1, 0]}},
+        "tire": {"type": "tire", "wheel": "wheel", "tir": str(tir), "center": [0, 0, z0], "slip": slip,
+                 "spin_axis": list(spin_axis), "road": rd, **(tire or {})}}
+    if hub == "position":
+        elements["actuator"] = {"type": "road_spring", "body": "hub", "point": [0, 0, z0],
+                                "stiffness": ACT_K, "damping": ACT_C, "free_length": z0 - fz / ACT_K,
+                                "input": "hub_z", "lift_off": False}
+    elif fz:
+        elements["load"] = {"type": "force", "body": "hub", "point": [0, 0, z0], "direction": [0, 0, -1],
+                            "value": fz}
+    if drive_torque:
+        elements["drive"] = {"type": "torque", "body": "wheel", "direction": [0, 1, 0], "value": drive_torque,
+                             "reaction": "hub"}
+    model = Model.model_validate({
+        "name": "tire_dynamic_rig", "gravity": [0, 0, -9.80665 if gravity else 0.0],
+        "bodies": {"hub": {"mass": HUB_MASS, "inertia": [0.01, 0.01, 0.01], "com": [0, 0, z0]},
+                   "wheel": {"mass": m, "inertia": [ixx, iyy, ixx], "com": [0, 0, z0],
+                             "angular_velocity": list(w0 * a_left)}},
+        "inputs": inputs, "elements": elements,
+        "sensors": {"tire": {"type": "element", "element": "tire"},
+                    "hub": {"type": "marker", "body": "hub", "point": [0, 0, z0], "quantities": ["pos"]}},
+    })
+    return model, {"z0": z0, "Re": re, "omega0": w0, "params": P}
+
+
+def _settle(cm):
+    """Start from the steady rolling pose (joints and actuator at rest, slip states converged)."""
+    from judder.solve.statics import equilibrium
+    return equilibrium(cm, keep_velocity=True).y
+
+
+def slip_step(tir, *, speed: float = 20.0, fz: float = 4000.0, alpha: float = math.radians(1.0),
+              t_step: float = 0.02, n_tau: float = 8.0, step: float = 1e-4) -> dict:
+    """Slip-angle step on the rig; returns the measured and expected lag and the Result."""
+    from judder.mbs.compile import compile_model
+    from judder.solve.simulate import simulate
+    P = load_tir(tir)
+    sx, sy = relaxation_lengths(P.p, fz, 0.0, 0.0)
+    tau_exp = sy / speed
+    vy = -speed * math.tan(alpha)
+    model, op = rig_model(tir, speed=speed, fz=fz,
+                          belt_vy={"type": "step", "time": t_step, "before": 0.0, "after": vy})
+    cm = compile_model(model)
+    t_end = t_step + n_tau * tau_exp
+    res = simulate(cm, t_end=t_end, step=step, output_rate=min(1.0 / step, 20000.0), y0=_settle(cm))
+    t, fy = res.t, res["tire.Fy"]
+    tau_fit, tau63 = lag_time_constant(t, fy, t_step)
+    return {"test": "slip-step", "speed": speed, "fz": fz, "alpha": alpha, "sigma_y": sy, "sigma_x": sx,
+            "tau_expected": tau_exp, "tau_fit": tau_fit, "tau_63": tau63,
+            "fy_before": float(fy[t <= t_step][-1]), "fy_after": float(fy[-1]),
+            "fz_mean": float(np.mean(res["tire.Fz"])), "result": res}
+
+
+def lag_time_constant(t, x, t0) -> tuple[float, float]:
+    """Time constant of a first-order step response starting at t0: (log-linear fit over 10-90 %,
+    the 63.2 % crossing)."""
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    x0 = x[t <= t0][-1]
+    r = (x - x0) / (x[-1] - x0)
+    sel = (t > t0) & (r > 0.1) & (r < 0.9)
+    slope = np.polyfit(t[sel] - t0, np.log(1.0 - r[sel]), 1)[0]
+    k = np.flatnonzero((t > t0) & (r >= 1.0 - math.exp(-1.0)))[0]
+    t63 = t[k - 1] + (t[k] - t[k - 1]) * (1.0 - math.exp(-1.0) - r[k - 1]) / (r[k] - r[k - 1])
+    return float(-1.0 / slope), float(t63 - t0)
+
+
+def _fit_sine(t, x, f):
+    """Amplitude and phase of the f-component of x (least squares with an offset)."""
+    w = 2 * math.pi * f
+    A = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
+    a, b, _ = np.linalg.lstsq(A, x, rcond=None)[0]
+    return float(math.hypot(a, b)), float(math.atan2(b, a))
+
+
+def vertical_sine(tir, *, speed: float = 20.0, fz: float = 4000.0, amplitude: float = 0.002,
+                  frequency: float = 10.0, periods: int = 4, step: float = 1e-4) -> dict:
+    """Sine of the hub height on the rig: Fz amplitude/phase against the hub motion."""
+    from judder.mbs.compile import compile_model
+    from judder.solve.simulate import simulate
+    model, op = rig_model(tir, speed=speed, fz=fz,
+                          hub_z={"type": "sine", "amplitude": amplitude, "frequency": frequency})
+    cm = compile_model(model)
+    t_end = (periods + 1) / frequency
+    res = simulate(cm, t_end=t_end, step=step, output_rate=min(1.0 / step, 20000.0), y0=_settle(cm))
+    sel = res.t >= 1.0 / frequency            # skip the first period (start transient)
+    t = res.t[sel]
+    az, pz = _fit_sine(t, res["hub.pos_z"][sel], frequency)
+    af, pf = _fit_sine(t, res["tire.Fz"][sel], frequency)
+    # the load falls as the hub rises: Fz leads -z by the damping phase
+    phase = (pf - (pz + math.pi) + math.pi) % (2 * math.pi) - math.pi
+    P = op["params"]
+    c = P["VERTICAL_DAMPING"]
+    w = 2 * math.pi * frequency
+    kz = _vertical_slope(P, op["z0"], 1e-5)
+    return {"test": "vertical-sine", "speed": speed, "fz": fz, "frequency": frequency,
+            "hub_amplitude": az, "fz_amplitude": af, "dynamic_stiffness": af / az, "phase": phase,
+            "lag_time": phase / w, "stiffness_expected": kz, "damping": c,
+            "dynamic_stiffness_expected": math.hypot(kz, c * w), "phase_expected": math.atan2(c * w, kz),
+            "fz_mean": float(np.mean(res["tire.Fz"][sel])), "result": res}
+
+
+def _vertical_slope(P, rl, h):
+    """dFz/drho of the element's elastic load at the loaded radius rl (finite difference)."""
+    from judder.elements.tire_mf import vertical_force
+    p = P.p
+    dpi = (P["INFLPRES"] - P["NOMPRES"]) / P["NOMPRES"]
+    rw = P["UNLOADED_RADIUS"] * P["Q_RE0"]
+
+    def fz(r):
+        return vertical_force(p, rw - r, 0.0, r, rw, 0.0, 0.0, dpi, 0.0)
+    return (fz(rl - h) - fz(rl + h)) / (2 * h)
+
+
+def run(tir, test: str, **kw) -> dict:
+    """``judder tire rig`` back end: ``test`` is ``slip-step`` or ``vertical-sine``."""
+    fn = {"slip-step": slip_step, "vertical-sine": vertical_sine}.get(test)
+    if fn is None:
+        raise ValueError(f"unknown rig test {test!r}; one of slip-step, vertical-sine")
+    return fn(tir, **kw)
