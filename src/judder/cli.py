@@ -48,6 +48,7 @@ _GROUPS = [
     "judder.solve.cli",
     "judder.bench",
     "judder.demo",
+    "judder.vehicle.cli",
 ]
 
 

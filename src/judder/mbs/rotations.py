@@ -119,10 +119,18 @@ def relative_rotvec(Mi, Mj, out):
 def _rotvec(r00, r11, r22, vx, vy, vz, out):
     c = 0.5 * (r00 + r11 + r22 - 1.0)
     c = min(1.0, max(-1.0, c))
+    s = 1.0 - c
+    if s < 5e-3:
+        # small angles (below about 0.1 rad, every bushing in service): series, no acos/sin.
+        # th^2 = 2s + s^2/3 + 4 s^3/45, f = th / (2 sin th) = 1/2 + th^2/12 + 7 th^4/720 (error < 1e-9)
+        t2 = s * (2.0 + s * (1.0 / 3.0 + s * 4.0 / 45.0))
+        f = 0.5 + t2 * (1.0 / 12.0 + t2 * 7.0 / 720.0)
+        out[0] = f * vx
+        out[1] = f * vy
+        out[2] = f * vz
+        return
     th = math.acos(c)
-    if th < 1e-6:
-        f = 0.5 + th * th / 12.0
-    elif th > math.pi - 1e-6:
+    if th > math.pi - 1e-6:
         # near pi: axis from the symmetric part
         f = 0.0
     else:
@@ -155,8 +163,8 @@ def jr_inv_T_apply(th0, th1, th2, m, out):
     J_r^{-1} = I + 1/2 [th]x + c [th]x^2, so J_r^{-T} = I - 1/2 [th]x + c [th]x^2.
     """
     t2 = th0 * th0 + th1 * th1 + th2 * th2
-    if t2 < 1e-8:
-        c = 1.0 / 12.0 + t2 / 720.0
+    if t2 < 1e-2:  # series to t^4: relative error below 1e-10 for |theta| < 0.1 rad
+        c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
     else:
         t = math.sqrt(t2)
         c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
@@ -177,8 +185,8 @@ def jr_inv_T_apply(th0, th1, th2, m, out):
 def jr_inv_apply(th0, th1, th2, w, out):
     """out = J_r(theta)^{-1} w: rate of the rotation vector from the body-fixed relative angular velocity."""
     t2 = th0 * th0 + th1 * th1 + th2 * th2
-    if t2 < 1e-8:
-        c = 1.0 / 12.0 + t2 / 720.0
+    if t2 < 1e-2:  # series to t^4: relative error below 1e-10 for |theta| < 0.1 rad
+        c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
     else:
         t = math.sqrt(t2)
         c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2

@@ -1,0 +1,161 @@
+# McPherson strut front corner of the compact car, written for the LEFT side (y > 0); the right side
+# is `mirror: y`. Hardpoints in vehicle axes (ISO 8855; x = 0 at the front axle, z = 0 on the road) at
+# the design (curb + driver) pose. Every number and its reason: docs/data-sources.md, "Default car".
+#
+# Load paths (dual-path strut): spring lower seat on the strut tube (knuckle) -> upper seat on the
+# body; damper rod -> top-mount rubber -> body. The knuckle steers about the line top mount - lower
+# ball joint; the lower arm carries the A-bush (front, axis fore-aft) and the G-bush (rear, vertical
+# axis, mounting angle = paper J DV2).
+description: McPherson strut front corner (left), with lower arm A/G bushes, strut, spring, damper, tie rod, wheel, tyre.
+
+parameters:
+  gbush_hardness: 65            # Shore A (paper J DV1); stiffnesses below are at reference_hardness
+  gbush_angle: 30 deg           # DV2: yaw of the G-bush's voided (soft) radial axis from fore-aft
+  abush_hardness: 70            # DV4
+  spring_rate: 2.5 kgf/mm       # DV5
+  damper_scale: 1.0             # DV6 (both branches)
+  spring_preload: null          # static spring force at the design length (trimmed, see compact_car.yaml)
+  tyre_free_length: null        # wheel-centre height + static tyre deflection (trimmed)
+  tyre_rate: 200 kN/m
+  tyre_damping: 100 N*s/m
+
+bodies:
+  knuckle:                      # knuckle + strut tube + hub bearing outer + brake caliper
+    mass: 14 kg
+    inertia: [0.30 kg*m^2, 0.25 kg*m^2, 0.15 kg*m^2]
+    com: [0.0, 0.690 m, 0.330 m]
+    markers:
+      wheel_centre: {position: [0.0, 0.765 m, 0.295 m]}
+      ball_joint: {position: [0.005 m, 0.720 m, 0.135 m]}
+      tie_rod_outer: {position: [-0.130 m, 0.680 m, 0.200 m]}
+      spring_seat: {position: [-0.01744 m, 0.63205 m, 0.41668 m]}
+      strut_lower: {position: [-0.015 m, 0.640 m, 0.380 m]}
+  lower_arm:
+    mass: 4 kg
+    inertia: [0.04 kg*m^2, 0.05 kg*m^2, 0.08 kg*m^2]
+    com: [-0.090 m, 0.520 m, 0.150 m]
+  strut_rod:                    # damper rod + piston + top-mount inner sleeve
+    mass: 1.5 kg
+    inertia: [0.006 kg*m^2, 0.006 kg*m^2, 0.0006 kg*m^2]
+    com: [-0.0285 m, 0.59613 m, 0.58247 m]
+  wheel:                        # tyre + rim + brake disc + hub flange, spins about y
+    mass: 20 kg
+    inertia: [0.60 kg*m^2, 1.00 kg*m^2, 0.60 kg*m^2]
+    com: [0.0, 0.765 m, 0.295 m]
+    markers:
+      centre: {position: [0.0, 0.765 m, 0.295 m]}
+      contact: {position: [0.0, 0.765 m, 0.0]}
+
+inputs:
+  road:
+    dimension: length
+
+elements:
+  a_bush:                       # front lower-arm bush, axis along x (the arm's pivot axis)
+    type: nonlinear_bushing
+    i: ^body
+    j: lower_arm
+    position: [0.010 m, 0.370 m, 0.150 m]
+    orientation: {z_axis: [1, 0, 0], x_axis: [0, 0, 1]}
+    stiffness: [7000 N/mm, 7000 N/mm, 700 N/mm]          # radial, radial, axial (at 70 HS)
+    rot_stiffness: [300 N*m/rad, 300 N*m/rad, 100 N*m/rad] # conical, conical, torsion
+    damping: [700 N*s/m, 700 N*s/m, 70 N*s/m]
+    rot_damping: [0.3 N*m*s/rad, 0.3 N*m*s/rad, 0.1 N*m*s/rad]
+    hardness: ${abush_hardness}
+    reference_hardness: 70
+  g_bush:                       # rear lower-arm bush, vertical axis, voided: soft along its own x
+    type: nonlinear_bushing
+    i: ^body
+    j: lower_arm
+    position: [-0.300 m, 0.410 m, 0.165 m]
+    orientation: {rpy: [0, 0, "${gbush_angle}"]}
+    stiffness: [1500 N/mm, 4000 N/mm, 1000 N/mm]         # soft radial, stiff radial, axial (at 65 HS)
+    rot_stiffness: [200 N*m/rad, 200 N*m/rad, 30 N*m/rad]
+    damping: [300 N*s/m, 800 N*s/m, 200 N*s/m]
+    rot_damping: [0.2 N*m*s/rad, 0.2 N*m*s/rad, 0.05 N*m*s/rad]
+    hardness: ${gbush_hardness}
+    reference_hardness: 65
+  ball_joint:
+    type: joint
+    kind: spherical
+    i: lower_arm
+    j: knuckle
+    position: knuckle.ball_joint
+  strut_slide:                  # rod slides in the tube along the strut axis (rod turns with the tube)
+    type: joint
+    kind: translational
+    i: knuckle
+    j: strut_rod
+    position: [-0.0220 m, 0.61726 m, 0.48495 m]
+    orientation: {z_axis: [0.06502, 0.21131, -0.97527]}
+  top_mount:                    # damper-path rubber + upper bearing (free to turn about the strut axis)
+    type: bushing
+    i: ^body
+    j: strut_rod
+    position: [-0.035 m, 0.575 m, 0.680 m]
+    orientation: {z_axis: [0.06502, 0.21131, -0.97527]}
+    stiffness: [3000 N/mm, 3000 N/mm, 1200 N/mm]
+    rot_stiffness: [1150 N*m/rad, 1150 N*m/rad, 0]
+    damping: [300 N*s/m, 300 N*s/m, 200 N*s/m]
+    rot_damping: [1 N*m*s/rad, 1 N*m*s/rad, 0.05 N*m*s/rad]
+  spring:
+    type: coil_spring
+    i: ^body
+    j: knuckle
+    point_i: [-0.03110 m, 0.58768 m, 0.62148 m]
+    point_j: knuckle.spring_seat
+    stiffness: ${spring_rate}
+    preload: ${spring_preload}
+    bump_gap: 65 mm             # spring shortening at which the bump stop touches
+    rebound_gap: 90 mm
+  damper:
+    type: damper
+    i: strut_rod
+    j: knuckle
+    point_i: [-0.035 m, 0.575 m, 0.680 m]
+    point_j: knuckle.strut_lower
+    coefficients: [1650, 820]   # N*s/m extension, compression: paper J Table 4 centre (DV6)
+    extension_scale: ${damper_scale}
+    compression_scale: ${damper_scale}
+  tie_rod:                      # steel rod with ball joints at both ends, as a stiff axial link
+    type: spring_damper
+    i: ^rack
+    j: knuckle
+    point_i: [-0.150 m, 0.330 m, 0.215 m]
+    point_j: knuckle.tie_rod_outer
+    stiffness: 3e7 N/m
+    damping: 300 N*s/m
+  bearing:
+    type: wheel_bearing
+    i: knuckle
+    j: wheel
+    position: wheel.centre
+    orientation: {z_axis: [0, 1, 0], x_axis: [1, 0, 0]}
+  tyre:                         # point-follower tyre; the Magic Formula `tire` replaces this one entry
+    type: road_spring
+    body: wheel
+    point: wheel.centre
+    stiffness: ${tyre_rate}
+    damping: ${tyre_damping}
+    free_length: ${tyre_free_length}
+    input: road
+
+sensors:
+  tie_rod_outer:
+    type: marker
+    body: knuckle
+    point: knuckle.tie_rod_outer
+    quantities: [acc]
+    directions: {lat: [0, 1, 0]}
+  knuckle_centre:
+    type: marker
+    body: knuckle
+    point: knuckle.wheel_centre
+    quantities: [acc]
+    directions: {fore_aft: [1, 0, 0]}
+  tyre:
+    type: element
+    element: tyre
+  spring:
+    type: element
+    element: spring

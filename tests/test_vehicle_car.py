@@ -1,0 +1,113 @@
+"""The default car: file validates and compiles, static loads, modes, kinematics, symmetry, DV parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from judder.vehicle.car import CORNERS, compile_car, default_car_path, equilibrium, load_car, static_check
+
+
+@pytest.fixture(scope="module")
+def car():
+    return compile_car()
+
+
+@pytest.fixture(scope="module")
+def statics(car):
+    return static_check(car)
+
+
+def test_file_validates_and_compiles(car):
+    assert default_car_path().is_file()
+    m = car.model
+    assert m.name == "compact_car"
+    for b in ("body", "driver", "front_left.knuckle", "front_right.lower_arm", "rear_left.arm",
+              "steering.rack_housing", "steering.rack", "steering.steering_wheel"):
+        assert b in m.bodies
+    assert 1300 < sum(b.mass for b in m.bodies.values()) < 1450       # curb ~1300 kg + 75 kg driver
+    assert m.elements["front_left.g_bush"].type == "nonlinear_bushing"
+    assert m.elements["steering.mesh"].type == "rack_pinion"
+
+
+def test_loads_sum_to_weight_and_split(statics):
+    s = statics
+    assert s.success
+    assert abs(s.load_sum_error) < 1e-3                                 # 0.1 %
+    assert 0.57 < s.front_share < 0.65                                  # FWD: about 60/40
+    assert all(v > 0 for v in s.wheel_loads_N.values())
+    assert all(abs(v) < 3.0 for v in s.ride_height_change_mm.values())  # trimmed: equilibrium ~ design pose
+    assert "wheel loads sum" in s.text()
+
+
+def test_mirrored_loads_with_driver_on_centre_line():
+    s = static_check(overrides={"parameters.driver_y": 0.0})
+    fl, fr = s.wheel_loads_N["front_left"], s.wheel_loads_N["front_right"]
+    rl, rr = s.wheel_loads_N["rear_left"], s.wheel_loads_N["rear_right"]
+    # only the steering column (about 10 kg left of centre) breaks the symmetry now
+    assert abs(fl - fr) / fl < 0.01 and abs(rl - rr) / rl < 0.01
+    assert abs(s.body_roll_deg) < 0.05
+    # and the driver on the left loads the left wheels more (the check can fail)
+    d = static_check(overrides={"parameters.driver_y": 0.37})
+    assert d.wheel_loads_N["front_left"] - d.wheel_loads_N["front_right"] > fl - fr + 50
+
+
+def _named(modes, body, direction, lo, hi):
+    return [m for m in modes if m.body == body and m.direction == direction and lo <= m.frequency_hz <= hi]
+
+
+def test_modes_of_standing_car(car):
+    from judder.analysis.linear import modes
+    from judder.solve.linearize import linearize
+    st = equilibrium(car)
+    md = [m for m in modes(linearize(car, st.y, inputs=[], outputs=[]), f_max=60.0) if m.frequency_hz > 0.3]
+    assert _named(md, "body", "z", 0.8, 2.5), "body bounce"
+    assert _named(md, "body", "ry", 0.8, 2.5), "body pitch"
+    assert _named(md, "body", "rx", 0.8, 2.5), "body roll"
+    hop = [m for m in md if m.body.endswith(".wheel") and m.direction == "z"]
+    assert hop and all(8.0 <= m.frequency_hz <= 18.0 for m in hop), [(m.label, m.frequency_hz) for m in hop]
+    assert len(hop) >= 4
+
+
+def test_dv_parameters_reach_the_elements():
+    m0 = load_car()
+    m1 = load_car({"parameters.dv5_front_spring_rate": "2.75 kgf/mm", "parameters.dv1_gbush_hardness": 70,
+                   "parameters.dv2_gbush_angle": "40 deg", "parameters.dv6_damper_scale": 1.1})
+    for side in ("front_left", "front_right"):
+        assert m0.elements[f"{side}.spring"].stiffness == pytest.approx(2.5 * 9.80665e3)
+        assert m1.elements[f"{side}.spring"].stiffness == pytest.approx(2.75 * 9.80665e3)
+        assert m1.elements[f"{side}.g_bush"].hardness == 70
+        assert m1.elements[f"{side}.g_bush"].hardness_factor() > 1.05
+        assert m1.elements[f"{side}.damper"].extension_scale == pytest.approx(1.1)
+    a0 = m0.elements["front_left.g_bush"].frame()
+    a1 = m1.elements["front_left.g_bush"].orientation.matrix()
+    assert np.degrees(np.arctan2(a0[1, 0], a0[0, 0])) == pytest.approx(30.0)
+    assert np.degrees(np.arctan2(a1[1, 0], a1[0, 0])) == pytest.approx(40.0)
+    ar = m1.elements["front_right.g_bush"].orientation.matrix()      # mirrored angle on the right
+    assert np.degrees(np.arctan2(ar[1, 0], ar[0, 0])) == pytest.approx(-40.0)
+    assert m1.elements["rear_left.damper"].extension_scale == pytest.approx(1.1)
+    m3 = load_car({"parameters.dv3_rack_mount_hardness": 90, "parameters.dv4_abush_hardness": 65})
+    assert m3.elements["steering.mount_left"].hardness_factor() > 1.2
+    assert m3.elements["front_left.a_bush"].hardness_factor() < 0.95
+
+
+def _spring_force_change(cm, dz=0.01):
+    """Change of the front-left spring force when its knuckle is lifted by dz (compiled model)."""
+    k = cm.body_names.index("front_left.knuckle")
+    y = cm.y0.copy()
+    f0 = _spring_force(cm, y)
+    y[13 * k + 2] += dz
+    return _spring_force(cm, y) - f0
+
+
+def _spring_force(cm, y):
+    e = next(e for e in cm.elements if e.name == "front_left.spring")
+    return float(cm.element_outputs(0.0, y)[e.outputs][e.output_names.index("spring_force")])
+
+
+def test_dv5_changes_the_spring_rate_in_the_compiled_car(car):
+    soft = compile_car({"parameters.dv5_front_spring_rate": "2.25 kgf/mm"})
+    d0, d1 = _spring_force_change(car), _spring_force_change(soft)
+    assert d0 > 0 and d1 / d0 == pytest.approx(2.25 / 2.5, rel=1e-6)
+    # the preload (static force at the design length) is the trim, not the rate: unchanged
+    assert _spring_force(soft, soft.y0) == pytest.approx(_spring_force(car, car.y0))
