@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-
 from core_models import kinetic_energy
 from steer_models import RP, cardan, joint_energy, outputs, rack_pinion
+
 from judder.mbs.rotations import quat_matrix
 from judder.solve.simulate import simulate
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from judder.vehicle.car import CORNERS, compile_car, default_car_path, equilibrium, load_car, static_check
+from judder.vehicle.car import compile_car, default_car_path, equilibrium, load_car, static_check
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +36,10 @@ def test_loads_sum_to_weight_and_split(statics):
     assert abs(s.load_sum_error) < 1e-3                                 # 0.1 %
     assert 0.57 < s.front_share < 0.65                                  # FWD: about 60/40
     assert all(v > 0 for v in s.wheel_loads_N.values())
-    assert all(abs(v) < 3.0 for v in s.ride_height_change_mm.values())  # trimmed: equilibrium ~ design pose
+    # trimmed: equilibrium ~ design pose; the left-hand driver rolls the body about 0.3 deg, which
+    # compresses the left corners and extends the right ones by about 3.5 mm
+    assert all(abs(v) < 5.0 for v in s.ride_height_change_mm.values())
+    assert s.ride_height_change_mm["front_left"] < 0 < s.ride_height_change_mm["front_right"]
     assert "wheel loads sum" in s.text()
 
 
@@ -63,9 +66,14 @@ def test_modes_of_standing_car(car):
     md = [m for m in modes(linearize(car, st.y, inputs=[], outputs=[]), f_max=60.0) if m.frequency_hz > 0.3]
     assert _named(md, "body", "z", 0.8, 2.5), "body bounce"
     assert _named(md, "body", "ry", 0.8, 2.5), "body pitch"
-    assert _named(md, "body", "rx", 0.8, 2.5), "body roll"
+    # standing on Magic Formula tyres, the tyres' contact stiffness (their relaxation states at rest)
+    # holds the contact patches laterally: roll about the low McPherson roll axis then couples with
+    # it and rises to about 4 Hz (on free-floating plates it is about 2 Hz); docs/vehicle.md
+    assert _named(md, "body", "rx", 0.8, 5.0), "body roll"
     hop = [m for m in md if m.body.endswith(".wheel") and m.direction == "z"]
-    assert hop and all(8.0 <= m.frequency_hz <= 18.0 for m in hop), [(m.label, m.frequency_hz) for m in hop]
+    # rear hop ~19 Hz standing: the held contact patch stiffens the trailing arm's arc (16 Hz on a
+    # point-follower tyre)
+    assert hop and all(8.0 <= m.frequency_hz <= 20.0 for m in hop), [(m.label, m.frequency_hz) for m in hop]
     assert len(hop) >= 4
 
 

@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from judder.model.quantity import AngVel3, Dir3, Mass, Point3, Q, V3, Vel3
+from judder.model.quantity import V3, AngVel3, Dir3, Mass, Point3, Q, Vel3
 
 GROUND = "ground"
 

@@ -82,7 +82,7 @@ def modes_file(path, f_max: float = 200.0, overrides=None, statics: bool = True,
     cm = _compiled(path, overrides)
     y0, _ = _start_state(cm, statics)
     lin = linearize(cm, y0, inputs=[], outputs=[])
-    md = modes(lin, f_max=f_max)
+    md = modes(lin, f_max=f_max, f_min=0.05)   # below: rigid-body drift of free directions
     out = {"model": cm.model.name, "n_states": lin.n, "modes": [m.to_dict() for m in md]}
     if sparsity is not None:
         out["sparsity_figure"] = str(occupancy_figure(lin, sparsity))

@@ -56,13 +56,25 @@ class StaticResult:
 
 def equilibrium(cm: CompiledModel, y0: np.ndarray | None = None, t: float = 0.0, keep_velocity: bool = False,
                 free_states: bool = True, tol_force: float = 1e-6, relax: bool = True,
-                max_iter: int = 30) -> StaticResult:
+                max_iter: int = 30, du: np.ndarray | None = None) -> StaticResult:
     """Static equilibrium from ``y0`` (default the model's initial state).
 
     ``tol_force`` [N]: success when the largest force left on a body is below it (or below 1e-9 of
     the heaviest body's weight). With ``keep_velocity`` the bodies' velocities are kept (a steady
-    state, pose only); otherwise velocities are set to zero.
+    state, pose only); otherwise velocities are set to zero. ``du`` offsets the model inputs from
+    their values at ``t`` (a rig's road heights, a steering angle), held constant.
     """
+    if du is not None and len(cm.input_names):
+        saved = (cm.M[7].copy(), cm.M[8].copy())
+        u = np.empty(len(cm.input_names))
+        cm.code.eval_inputs(float(t), cm.M[7], cm.M[8], cm.M[9], u)
+        cm.M[7][:, 0] = 0                     # every input held constant at its value + du
+        cm.M[8][:, 0] = u + np.asarray(du, float)
+        try:
+            return equilibrium(cm, y0, t, keep_velocity, free_states, tol_force, relax, max_iter)
+        finally:
+            cm.M[7][:] = saved[0]
+            cm.M[8][:] = saved[1]
     y_ref = (cm.y0 if y0 is None else np.asarray(y0, float)).copy()
     nb = cm.nb
     if not keep_velocity:

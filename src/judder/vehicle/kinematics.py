@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from judder.vehicle.car import default_car_path, equilibrium
+from judder.vehicle.car import default_car_path
 
 TOP_MOUNT = "front_left.top_mount"
 CORNER = "front_left"
@@ -33,9 +33,10 @@ CORNER = "front_left"
 
 def rig_model(overrides=None, path=None):
     """The car on the rig (module docstring), compiled."""
+    from judder.elements.joint import JointSpec
+    from judder.elements.road_spring import RoadSpringSpec
     from judder.mbs.compile import compile_model
     from judder.model.load import load_model
-    from judder.elements.joint import JointSpec
     from judder.model.schema import Input
     p = path or default_car_path()
     m = load_model(p, overrides)
@@ -44,12 +45,11 @@ def rig_model(overrides=None, path=None):
                                  position=tuple(m.bodies["body"].com), stiffness=1e10, rot_stiffness=1e10,
                                  damping=1e4, rot_damping=1e4)
     for c in ("front_left", "front_right"):
-        t = els[f"{c}.tyre"]
-        if t.type != "road_spring":
-            raise NotImplementedError("the rig prescribes the wheel centre through a road_spring tyre")
+        # the tyre becomes a stiff vertical rod: the corner's road input sets the wheel-centre height
         wc = m.bodies[f"{c}.wheel"].com
-        els[f"{c}.tyre"] = t.model_copy(update=dict(stiffness=1e8, damping=1e3, lift_off=False,
-                                                    free_length=float(wc[2]), road_height=0.0))
+        els[f"{c}.tyre"] = RoadSpringSpec(type="road_spring", body=f"{c}.wheel", point=tuple(wc), stiffness=1e8,
+                                          damping=1e3, lift_off=False, free_length=float(wc[2]), road_height=0.0,
+                                          input=f"{c}.road")
     els["steering.hands"] = els["steering.hands"].model_copy(
         update=dict(mode="prescribed", input="rig_steer", stiffness=1e4, damping=50.0))
     inputs = dict(m.inputs)
@@ -133,9 +133,9 @@ def wheel_travel(cm=None, travel_mm=80.0, n=17, overrides=None) -> list[RigPoint
     cm = cm or rig_model(overrides)
     out = []
     y = None
-    st0 = equilibrium(cm)
+    st0 = rig_equilibrium(cm)
     for dz in np.linspace(-travel_mm, travel_mm, n):
-        st = equilibrium(cm, y0=st0.y if y is None else y, du=_du(cm, dz / 1000, dz / 1000))
+        st = rig_equilibrium(cm, y0=st0.y if y is None else y, du=_du(cm, dz / 1000, dz / 1000))
         y = st.y
         out.append(measure(cm, st.y, 0.0, float(dz)))
     return sorted(out, key=lambda p: p.wheel_dz_mm)
@@ -145,12 +145,12 @@ def steering_sweep(cm=None, angle_deg=180.0, n=13, overrides=None) -> list[RigPo
     """Steering-wheel sweep over +-angle_deg at the design ride height."""
     cm = cm or rig_model(overrides)
     out = []
-    st0 = equilibrium(cm)
+    st0 = rig_equilibrium(cm)
     y = st0.y
     for a in np.concatenate([np.linspace(0, angle_deg, n // 2 + 1), np.linspace(0, -angle_deg, n // 2 + 1)[1:]]):
         if a == 0:
             y = st0.y
-        st = equilibrium(cm, y0=y, du=_du(cm, steer=np.radians(a)))
+        st = rig_equilibrium(cm, y0=y, du=_du(cm, steer=np.radians(a)))
         y = st.y
         out.append(measure(cm, st.y, float(a), 0.0))
     return sorted(out, key=lambda p: p.steer_deg)
@@ -166,11 +166,14 @@ def summary(travel: list[RigPoint], sweep: list[RigPoint]) -> dict:
     rw = np.array([p.road_wheel_steer_deg for p in sweep])
     small = np.abs(sw) <= 90.0 + 1e-9
     ratio = float(np.polyfit(rw[small], sw[small], 1)[0])
-    grad = lambda v: float(np.polyfit(z, v, 1)[0])
+
+    def grad(v):
+        return float(np.polyfit(z, v, 1)[0])
     return {
         "camber_deg": p0.camber_deg, "toe_deg": p0.toe_deg, "kpi_deg": p0.kpi_deg, "caster_deg": p0.caster_deg,
         "scrub_radius_mm": p0.scrub_mm, "caster_trail_mm": p0.trail_mm,
-        "camber_change_deg": [float(d["camber_deg"].min() - p0.camber_deg), float(d["camber_deg"].max() - p0.camber_deg)],
+        "camber_change_deg": [float(d["camber_deg"].min() - p0.camber_deg),
+                              float(d["camber_deg"].max() - p0.camber_deg)],
         "toe_change_deg": [float(d["toe_deg"].min() - p0.toe_deg), float(d["toe_deg"].max() - p0.toe_deg)],
         "camber_gradient_deg_per_m": grad(d["camber_deg"]), "bump_steer_deg_per_m": grad(d["toe_deg"]),
         "motion_ratio": -grad(d["spring_length_mm"] / 1000),
@@ -214,3 +217,117 @@ def run(travel_mm=80.0, steer_deg=180.0, figure_path=None, overrides=None) -> di
     if figure_path:
         out["figure"] = str(figure(tr, sw, figure_path))
     return out
+
+
+def rig_equilibrium(cm, y0=None, tol_force: float = 1e-3, max_iter: int = 60, du=None):
+    """The rig's static positions by Gauss-Newton with minimum-norm steps (``lstsq``).
+
+    Kept for the rig: the core's relaxation does not yet carry a steering angle prescribed through
+    the hands to the pinion (the column's friction state holds it); this solver ties the angle states
+    of rack-and-pinion, hands and column bearing to the body poses instead (family-specific).
+
+    Same unknowns and scaled residuals as ``judder.solve.statics.equilibrium`` (body displacements and
+    rotation vectors, internal states), but a full Newton step per iteration: the car's free
+    directions (position and heading on the road, wheel spin, rack inside the backlash) make the
+    Jacobian singular, which ``lstsq`` handles by leaving them unchanged, and the stiff joints make
+    the trust-region solver of the core crawl. Internal states that integrate a relative angle (rack
+    and pinion, hands, column bearing) are not free unknowns here but follow the bodies' poses, so the
+    mesh and the hands carry static loads. ``du`` offsets the model inputs (a rig's road heights)."""
+    from judder.mbs.bodies import NBS
+    from judder.solve.statics import StaticResult, perturb_pose
+    y_ref = (cm.y0 if y0 is None else np.asarray(y0, float)).copy()
+    nb = cm.nb
+    nz = cm.n - NBS * nb
+    for b in range(nb):
+        y_ref[NBS * b + 7:NBS * b + 13] = 0.0
+    bp = cm.M[1]
+    mass = bp[:nb, 0]
+    J = bp[:nb, 1:10].reshape(nb, 3, 3)
+    W = cm.work()
+    fscale = max(1.0, float(np.max(mass)) * 9.80665)
+
+    kin = _angle_states(cm)
+    free = np.array([k for k in range(nz) if NBS * nb + k not in {s for s, *_ in kin}], dtype=int)
+    _nz_all, nz = nz, len(free)
+
+    def unpack(x):
+        y = perturb_pose(cm, y_ref, x[:6 * nb])
+        if nz:
+            y[NBS * nb + free] = y_ref[NBS * nb + free] + x[6 * nb:]
+        for s, bi, bj, n_i, Q0 in kin:     # angle states follow the bodies (see _angle_states)
+            y[s] = y_ref[s] + _relative_angle(y, bi, bj, n_i, Q0)
+        return y
+
+    def residual(x):
+        yd = cm.f(0.0, unpack(x), du, W=W)
+        r = np.empty(6 * nb + nz)
+        for b in range(nb):
+            o = NBS * b
+            r[6 * b:6 * b + 3] = mass[b] * yd[o + 7:o + 10]
+            r[6 * b + 3:6 * b + 6] = J[b] @ yd[o + 10:o + 13]
+        r[:6 * nb] /= fscale
+        if nz:
+            r[6 * nb:] = yd[NBS * nb + free]
+        return r
+
+    n = 6 * nb + nz
+    x = np.zeros(n)
+    r = residual(x)
+    h = np.concatenate([np.full(6 * nb, 1e-7), np.full(nz, 1e-7)])
+    it = 0
+    for it in range(1, max_iter + 1):  # noqa: B007  (it is reported)
+        if np.abs(r[:6 * nb]).max() * fscale < tol_force and (nz == 0 or np.abs(r[6 * nb:]).max() < 1e-9):
+            break
+        Jac = np.empty((n, n))
+        for k in range(n):
+            e = np.zeros(n)
+            e[k] = h[k]
+            Jac[:, k] = (residual(x + e) - residual(x - e)) / (2 * h[k])
+        dx = np.linalg.lstsq(Jac, -r, rcond=1e-12)[0]
+        step, r0 = 1.0, float(r @ r)
+        while step > 1e-4:   # backtracking keeps Newton on the far side of contact kinks
+            rn = residual(x + step * dx)
+            if float(rn @ rn) < r0:
+                break
+            step *= 0.5
+        x = x + step * dx
+        r = rn
+    y = unpack(x)
+    rf = float(max(np.abs(r[6 * b:6 * b + 3]).max() for b in range(nb)) * fscale)
+    rt = float(max(np.abs(r[6 * b + 3:6 * b + 6]).max() for b in range(nb)) * fscale)
+    return StaticResult(y=y, residual_force=rf, residual_torque=rt, iterations=it, success=rf < tol_force,
+                        message="gauss-newton")
+
+
+_ANGLE_FAMILIES = {"rack_pinion": True, "hands": False, "column_bearing": False}   # True: state is i rel. j
+
+
+def _angle_states(cm):
+    """(state index, body i, body j, axis in i's body axes, Q0) for the states integrating a relative
+    angle about an element's frame z: the relative rotation since the design pose, projected."""
+    out = []
+    R0 = {}
+    for k, b in enumerate(cm.body_names):
+        body = cm.model.bodies[b]
+        R0[k] = body.orientation.matrix() if body.orientation is not None else np.eye(3)
+    for e in cm.elements:
+        if e.family not in _ANGLE_FAMILIES or e.states.stop - e.states.start != 1:
+            continue
+        spec = cm.model.elements[e.name]
+        a = spec.orientation.matrix()[:, 2] if spec.orientation is not None else np.array([0.0, 0.0, 1.0])
+        bi, bj = e.bodies
+        if _ANGLE_FAMILIES[e.family]:
+            bi, bj = bj, bi              # the rack_pinion's theta: pinion (i) relative to rack (j)
+        Ri0 = R0.get(bi, np.eye(3))
+        Rj0 = R0.get(bj, np.eye(3))
+        out.append((e.states.start, bi if bi < cm.nb else -1, bj if bj < cm.nb else -1, Ri0.T @ a, Ri0.T @ Rj0))
+    return out
+
+
+def _relative_angle(y, bi, bj, n_i, Q0) -> float:
+    from judder.mbs.rotations import quat_matrix
+    Ri = quat_matrix(y[13 * bi + 3:13 * bi + 7]) if bi >= 0 else np.eye(3)
+    Rj = quat_matrix(y[13 * bj + 3:13 * bj + 7]) if bj >= 0 else np.eye(3)
+    D = (Ri.T @ Rj) @ Q0.T
+    from scipy.spatial.transform import Rotation
+    return float(Rotation.from_matrix(D).as_rotvec() @ n_i)

@@ -21,10 +21,8 @@ parameters:
   rack_backlash: 0.1 mm
   hands: held
   # trim: static forces at the design pose (curb + driver), from judder.vehicle.car.trim()
-  front_spring_preload: 4039.2 N
-  rear_spring_preload: 2807.2 N
-  front_tyre_free_length: 0.31553 m
-  rear_tyre_free_length: 0.30818 m
+  front_spring_preload: 4041.9 N
+  rear_spring_preload: 2781.3 N
 
 bodies:
   body:                           # sprung body without the driver
@@ -46,7 +44,6 @@ subsystems:
       spring_rate: ${dv5_front_spring_rate}
       damper_scale: ${dv6_damper_scale}
       spring_preload: ${front_spring_preload}
-      tyre_free_length: ${front_tyre_free_length}
     connect: {rack: steering.rack}
   front_right:
     template: mcpherson
@@ -59,7 +56,6 @@ subsystems:
       spring_rate: ${rear_spring_rate}
       spring_preload: ${rear_spring_preload}
       damper_scale: ${dv6_damper_scale}
-      tyre_free_length: ${rear_tyre_free_length}
   rear_right:
     template: twist_beam_corner
     mirror: y
@@ -88,6 +84,12 @@ elements:
     rot_stiffness: [1e6 N*m/rad, 4000 N*m/rad, 1e6 N*m/rad]
     damping: [5e3 N*s/m, 5e3 N*s/m, 5e3 N*s/m]
     rot_damping: [100 N*m*s/rad, 2 N*m*s/rad, 100 N*m*s/rad]
+
+  aero:                           # Cd 0.30 x frontal area 2.10 m^2 (compact sedan), centre of pressure
+    type: aero_drag
+    body: body
+    point: [-1.000 m, 0.0, 0.550 m]
+    cd_area: 0.63 m^2
 
 sensors:
   body:

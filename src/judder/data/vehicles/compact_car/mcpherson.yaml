@@ -15,9 +15,6 @@ parameters:
   spring_rate: 2.5 kgf/mm       # DV5
   damper_scale: 1.0             # DV6 (both branches)
   spring_preload: null          # static spring force at the design length (trimmed, see compact_car.yaml)
-  tyre_free_length: null        # wheel-centre height + static tyre deflection (trimmed)
-  tyre_rate: 200 kN/m
-  tyre_damping: 100 N*s/m
 
 bodies:
   knuckle:                      # knuckle + strut tube + hub bearing outer + brake caliper
@@ -131,14 +128,21 @@ elements:
     j: wheel
     position: wheel.centre
     orientation: {z_axis: [0, 1, 0], x_axis: [1, 0, 0]}
-  tyre:                         # point-follower tyre; the Magic Formula `tire` replaces this one entry
-    type: road_spring
-    body: wheel
-    point: wheel.centre
-    stiffness: ${tyre_rate}
-    damping: ${tyre_damping}
-    free_length: ${tyre_free_length}
-    input: road
+  tyre:                         # Magic Formula tyre, 205/60 R15 (Pacejka's book tyre) on a flat road
+    type: tire
+    wheel: wheel
+    tir: {file: ../../tires/PacejkaBook_Defaults.tir}
+    center: wheel.centre
+    spin_axis: [0, 1, 0]
+    forward: [1, 0, 0]
+  brake:                        # disc brake: torque between knuckle and wheel (the judder path)
+    type: disc_brake
+    i: knuckle
+    j: wheel
+    position: wheel.centre
+    orientation: {z_axis: [0, 1, 0], x_axis: [1, 0, 0]}
+    effective_radius: 0.105 m   # 256 mm disc, pads centred 23 mm inside the rim
+    friction_coefficient: 0.4
 
 sensors:
   tie_rod_outer:
@@ -156,6 +160,9 @@ sensors:
   tyre:
     type: element
     element: tyre
+  brake:
+    type: element
+    element: brake
   spring:
     type: element
     element: spring

@@ -8,9 +8,6 @@ parameters:
   spring_preload: null
   damper_coefficients: [1200, 600]   # N*s/m extension, compression
   damper_scale: 1.0
-  tyre_free_length: null
-  tyre_rate: 200 kN/m
-  tyre_damping: 100 N*s/m
 
 bodies:
   arm:                          # trailing arm + half of the beam + spring seat + spindle + caliper
@@ -69,18 +66,28 @@ elements:
     position: wheel.centre
     orientation: {z_axis: [0, 1, 0], x_axis: [1, 0, 0]}
   tyre:
-    type: road_spring
-    body: wheel
-    point: wheel.centre
-    stiffness: ${tyre_rate}
-    damping: ${tyre_damping}
-    free_length: ${tyre_free_length}
-    input: road
+    type: tire
+    wheel: wheel
+    tir: {file: ../../tires/PacejkaBook_Defaults.tir}
+    center: wheel.centre
+    spin_axis: [0, 1, 0]
+    forward: [1, 0, 0]
+  brake:                        # rear disc brake on the trailing arm's spindle
+    type: disc_brake
+    i: arm
+    j: wheel
+    position: wheel.centre
+    orientation: {z_axis: [0, 1, 0], x_axis: [1, 0, 0]}
+    effective_radius: 0.095 m   # 234 mm solid rear disc
+    friction_coefficient: 0.4
 
 sensors:
   tyre:
     type: element
     element: tyre
+  brake:
+    type: element
+    element: brake
   spring:
     type: element
     element: spring
