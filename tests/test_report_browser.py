@@ -26,11 +26,13 @@ def _render(path, tmp_path) -> dict:
 
 
 def test_demo_report_renders_with_all_figures(tmp_path):
+    """The demo's report on a shortened judder run (180 to 170 km/h): every figure decodes."""
     from judder.demo import run_demo
-    run_demo(tmp_path / "demo", progress=False)
+    from judder.maneuvers.judder_braking import JudderBraking
+    s = run_demo(tmp_path / "demo", progress=False, maneuver=JudderBraking(v_end_kmh=170.0))
     attrs = _render(tmp_path / "demo" / "report.html", tmp_path)
     assert "data-script-errors" not in attrs
-    assert int(attrs["data-figures"]) >= 3
+    assert int(attrs["data-figures"]) == 4        # time histories, spectra, waterfall, order cuts
     assert attrs["data-figures-ok"] == attrs["data-figures"]
 
 

@@ -46,7 +46,12 @@ def Q(dimension: str):
 def V3(dimension: str):
     """A 3-vector field of the given dimension."""
     return Annotated[tuple[float, float, float], BeforeValidator(_vector(dimension, 3)),
-                     PlainSerializer(list)]
+                     PlainSerializer(_as_list)]
+
+
+def _as_list(v):
+    # in a union with a marker reference ("body.marker") the serializer also sees strings
+    return list(v) if isinstance(v, (tuple, list)) else v
 
 
 Length = Q("length")

@@ -510,7 +510,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                     err_prev = err
                 if conv:
                     ok = True
-                    if it >= 3:
+                    if it >= 4:
                         jac_age = jac_age_max  # slow: refresh before the next step
                     break
                 stats[4] += 1
