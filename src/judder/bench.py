@@ -164,6 +164,18 @@ def bench_elements(n: int = 64, calls: int = 2000) -> dict:
     return {"ns_per_element": out, "elements_per_model": n, "baseline_us_per_rhs": base * 1e6}
 
 
+def bench_judder(v_end_kmh: float = 70.0) -> dict:
+    from judder.maneuvers.judder_braking import JudderBraking, run
+    t0 = time.perf_counter()
+    res, cm = run(maneuver=JudderBraking(v_end_kmh=v_end_kmh), progress=False)
+    total = time.perf_counter() - t0
+    st = res.metadata["stats"]
+    loop = st["loop_wall_s"]
+    return {"states": cm.n, "bodies": cm.nb, "elements": len(cm.elements), "simulated_s": float(res.t[-1]),
+            "loop_wall_s": loop, "real_time_factor": float(res.t[-1]) / loop, "setup_s": total - loop,
+            "stats": st, "step_s": res.metadata["solver"]["step"]}
+
+
 def _start_time() -> float:
     """Wall time of a fresh process to import judder, compile (or load) the model and call f once."""
     code = ("import time; t=time.perf_counter(); from judder.bench import core_model; "
@@ -203,6 +215,16 @@ def register(app: typer.Typer) -> None:
                 + (f"  cold start {res['cold_start_s']:.2f} s\n" if "cold_start_s" in res else "")
                 + f"  warm start {res['warm_start_s']:.2f} s")
         emit(res, as_json, text)
+
+    @bench.command("judder")
+    def judder_cmd(v_end_kmh: float = typer.Option(70.0, "--v-end", help="End speed [km/h] (70: the full run)."),
+                   as_json: bool = typer.Option(False, "--json")):
+        """The judder braking maneuver on the default car: wall time and real-time factor (the
+        first-run compile and the pre-roll are reported apart)."""
+        res = bench_judder(v_end_kmh)
+        emit(res, as_json, f"judder braking 180 -> {v_end_kmh:.0f} km/h: {res['simulated_s']:.2f} s simulated in "
+                           f"{res['loop_wall_s']:.2f} s (real-time factor {res['real_time_factor']:.2f}); "
+                           f"set-up (load, compile or cache, statics, pre-roll) {res['setup_s']:.2f} s")
 
     @bench.command("elements")
     def elements_cmd(as_json: bool = typer.Option(False, "--json")):
