@@ -123,7 +123,25 @@ _BENCH_SPECS = {
                                                             "n": 1.5}},
                                          "y": {"curve": {"x": [-0.004, 0.0, 0.004], "f": [-600.0, 0.0, 800.0]}},
                                          "z": {"dynamic": {"a0": 5e4, "a1": 50.0, "b0": 1.0, "b1": 2e-3}}}},
+    "coil_spring": {"type": "coil_spring", "i": "a", "j": "b", "point_i": [0, 0, 0.3], "point_j": [0, 0, 0],
+                    "stiffness": 2.5e4, "preload": 4000.0, "bump_gap": 0.001},
+    "damper": {"type": "damper", "i": "a", "j": "b", "point_i": [0, 0, 0.3], "point_j": [0, 0, 0],
+               "mount_stiffness": 2e5},
+    "rack_pinion": {"type": "rack_pinion", "i": "a", "j": "b", "position": [0, 0, 0], "backlash": 1e-5},
+    "column_bearing": {"type": "column_bearing", "i": "a", "j": "b", "position": [0, 0, 0],
+                       "stop_angles": [-8.0, 8.0]},
+    "hands": {"type": "hands", "i": "a", "j": "b", "position": [0, 0, 0]},
+    "wheel_bearing": {"type": "wheel_bearing", "i": "a", "j": "b", "position": [0, 0, 0],
+                      "orientation": {"z_axis": [0, 1, 0]}},
+    "disc_brake": {"type": "disc_brake", "i": "a", "j": "b", "position": [0, 0, 0], "value": 300.0,
+                   "orientation": {"z_axis": [0, 1, 0]}, "btv": [{"order": 1, "amplitude": 30.0}]},
+    "aero_drag": {"type": "aero_drag", "body": "b", "point": [0, 0, 0], "cd_area": 0.63},
 }
+
+
+def _tire_spec():
+    from judder.tire import default_tire_path
+    return {"type": "tire", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29]}
 
 
 def bench_elements(n: int = 64, calls: int = 2000) -> dict:
@@ -156,6 +174,8 @@ def bench_elements(n: int = 64, calls: int = 2000) -> dict:
     out = {}
     for name, fam in families().items():
         spec = getattr(importlib.import_module(fam.kernel.__module__), "BENCH_SPEC", None) or _BENCH_SPECS.get(name)
+        if name == "tire":
+            spec = _tire_spec()
         if spec is None:
             out[name] = None
             continue
