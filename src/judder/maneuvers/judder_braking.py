@@ -185,3 +185,17 @@ def _mean_rolling_radius(cm: CompiledModel, y) -> float | None:
     rs = [float(eo[e.outputs][e.output_names.index("Re")]) for e in cm.elements
           if cm.model.elements[e.name].type == "tire" and "Re" in e.output_names]
     return float(np.mean(rs)) if rs else None
+
+
+RESPONSES = {"rms_steering_wheel": "steering.steering_wheel_rim.acc_lat",
+             "rms_tie_rod": "front_left.tie_rod_outer.acc_lat",
+             "rms_rack_housing": "steering.rack_housing.acc_lat"}
+
+
+def study_evaluator(params: dict[str, float], v_end_kmh: float = 70.0) -> dict[str, float]:
+    """Design-of-experiments evaluator (``judder study``): the default car with ``params`` as
+    overrides (dotted paths, SI values, e.g. ``parameters.dv1_gbush_hardness``), the judder maneuver,
+    and the RMS (mean removed) of the path sensors in m/s^2."""
+    from judder.analysis.signals import rms_of
+    res, _ = run(maneuver=JudderBraking(v_end_kmh=v_end_kmh), progress=False, overrides=dict(params))
+    return {k: rms_of(res, ch, detrend="constant") for k, ch in RESPONSES.items()}
