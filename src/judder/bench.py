@@ -184,6 +184,41 @@ def bench_elements(n: int = 64, calls: int = 2000) -> dict:
     return {"ns_per_element": out, "elements_per_model": n, "baseline_us_per_rhs": base * 1e6}
 
 
+def bench_tire(n: int = 200000) -> dict:
+    """Nanoseconds per Magic Formula evaluation (combined slip, all forces and moments) in the
+    compiled kernel, for each shipped .tir file."""
+    from numba import njit
+
+    from judder.tire import _layout as L
+    from judder.tire.mf import MODE_STEADY, mf_steady
+    from judder.tire.params import load_tir
+
+    @njit(cache=False)
+    def loop(p, n, out):
+        s = 0.0
+        for k in range(n):
+            kappa = -0.2 + 0.4 * (k % 97) / 96.0          # sweep slips so no branch is cached away
+            alpha = -0.15 + 0.3 * (k % 89) / 88.0
+            mf_steady(p, 4000.0 + (k % 7) * 100.0, kappa, alpha, 0.01, 20.0, 0.0, 20.0 / 0.3, MODE_STEADY, out)
+            s += out[0]
+        return s
+
+    from pathlib import Path
+    root = Path(__file__).parent / "data" / "tires"
+    res = {}
+    for f in sorted(root.glob("*.tir")):
+        P = load_tir(str(f))
+        out = np.zeros(L.N_OUT)
+        loop(P.p, 10, out)
+        best = np.inf
+        for _ in range(3):
+            t1 = time.perf_counter()
+            loop(P.p, n, out)
+            best = min(best, (time.perf_counter() - t1) / n)
+        res[f.name] = best * 1e9
+    return {"ns_per_evaluation": res, "evaluations": n}
+
+
 def bench_judder(v_end_kmh: float = 70.0) -> dict:
     from judder.maneuvers.judder_braking import JudderBraking, run
     t0 = time.perf_counter()
@@ -245,6 +280,13 @@ def register(app: typer.Typer) -> None:
         emit(res, as_json, f"judder braking 180 -> {v_end_kmh:.0f} km/h: {res['simulated_s']:.2f} s simulated in "
                            f"{res['loop_wall_s']:.2f} s (real-time factor {res['real_time_factor']:.2f}); "
                            f"set-up (load, compile or cache, statics, pre-roll) {res['setup_s']:.2f} s")
+
+    @bench.command("tire")
+    def tire_cmd(as_json: bool = typer.Option(False, "--json")):
+        """One Magic Formula evaluation (combined slip, all forces and moments), per shipped file."""
+        res = bench_tire()
+        emit(res, as_json, "ns per Magic Formula evaluation:\n" + "\n".join(
+            f"  {k:34s} {v:8.1f} ns" for k, v in res["ns_per_evaluation"].items()))
 
     @bench.command("elements")
     def elements_cmd(as_json: bool = typer.Option(False, "--json")):

@@ -5,7 +5,7 @@
     r = evaluate(P, fz=4000.0, kappa=0.05, alpha=0.02, vx=20.0)   # dict of arrays, SI
 
 Compiled kernels for the multibody core: ``mf.mf_steady`` and ``transient.slip_derivatives`` read
-the flat array ``P.p`` (slots in ``_layout``). See docs/tires.md.
+the flat array ``P.p`` (slots in ``_layout``). See docs/tyres.md.
 """
 
 from __future__ import annotations

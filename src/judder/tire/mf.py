@@ -2,7 +2,7 @@
 
 Equations: Pacejka, *Tire and Vehicle Dynamics*, 3rd ed. (2012), section 4.3.2 and appendix 3
 ("4.E.." below), and Besselink, Schmeitz, Pacejka (2010), Vehicle System Dynamics 48(S1)
-("A.." below), with the choices public MF-Tyre-compatible implementations make; see docs/tires.md.
+("A.." below), with the choices public MF-Tyre-compatible implementations make; see docs/tyres.md.
 
 Axis system: ISO/TYDEX W (x forward, y left, z up). Inputs: ``kappa = -Vsx/|Vx|``,
 ``tan(alpha) = Vsy/|Vx|`` (so a file with PKY1 < 0 gives Fy < 0 for alpha > 0, as TNO files do),
