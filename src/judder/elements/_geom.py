@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 
@@ -45,3 +47,16 @@ def add_torque(F, b, t0, t1, t2):
     F[b, 3] += t0
     F[b, 4] += t1
     F[b, 5] += t2
+
+
+@njit(inline="always")
+def line(kin, bi, bj, si, sj, w, ai, aj):
+    """The line from point ``si`` on body bi to ``sj`` on bj: unit vector (n0, n1, n2), length L
+    and its rate; ``ai``/``aj`` receive the lever arms from each centre of mass. ``w``: 12 floats."""
+    body_point(kin, bi, si, w[0:3], w[6:9], ai)
+    body_point(kin, bj, sj, w[3:6], w[9:12], aj)
+    d0, d1, d2 = w[3] - w[0], w[4] - w[1], w[5] - w[2]
+    L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) + 1e-300
+    n0, n1, n2 = d0 / L, d1 / L, d2 / L
+    Ld = n0 * (w[9] - w[6]) + n1 * (w[10] - w[7]) + n2 * (w[11] - w[8])
+    return n0, n1, n2, L, Ld

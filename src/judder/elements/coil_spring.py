@@ -14,7 +14,6 @@ A gap of ``None`` disables that stop.
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 import numpy as np
@@ -22,7 +21,7 @@ from numba import njit
 from pydantic import model_validator
 
 from judder.elements._axial import poly_stop
-from judder.elements._geom import add_force, body_point
+from judder.elements._geom import add_force, line
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.errors import ModelError
 from judder.model.quantity import Damping, Force, Length, Stiffness
@@ -87,22 +86,14 @@ def pack(spec: CoilSpringSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    pi = np.empty(3)
-    pj = np.empty(3)
-    vi = np.empty(3)
-    vj = np.empty(3)
+    w = np.empty(12)
     ai = np.empty(3)
     aj = np.empty(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]
         f = fp[e]
-        body_point(kin, bi, f[0:3], pi, vi, ai)
-        body_point(kin, bj, f[3:6], pj, vj, aj)
-        d0, d1, d2 = pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]
-        L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) + 1e-300
-        n0, n1, n2 = d0 / L, d1 / L, d2 / L
-        Ld = n0 * (vj[0] - vi[0]) + n1 * (vj[1] - vi[1]) + n2 * (vj[2] - vi[2])
+        n0, n1, n2, L, Ld = line(kin, bi, bj, f[0:3], f[3:6], w, ai, aj)
         fs = f[6] * (f[8] - L)
         fb = poly_stop(f[9] - f[10] - L, f[11], f[12], f[13])
         fr = poly_stop(L - f[9] - f[14], f[15], f[16], f[17])

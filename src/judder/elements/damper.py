@@ -16,14 +16,13 @@ in v_d (the table must be increasing, or c_m > 0) and is solved in the kernel by
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 import numpy as np
 from numba import njit
 from pydantic import model_validator
 
-from judder.elements._geom import add_force, body_point
+from judder.elements._geom import add_force, line
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.errors import ModelError
 from judder.model.quantity import Damping, Number, Stiffness
@@ -181,10 +180,7 @@ def series_velocity(tab, o, n, pchip, se, sc, km, cm, s, Ldot):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    pi = np.empty(3)
-    pj = np.empty(3)
-    vi = np.empty(3)
-    vj = np.empty(3)
+    w = np.empty(12)
     ai = np.empty(3)
     aj = np.empty(3)
     for e in range(ip.shape[0]):
@@ -192,12 +188,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         bj = ip[e, IP_BJ]
         f = fp[e]
         o, n, pc, mounted = ip[e, N_COMMON], ip[e, N_COMMON + 1], ip[e, N_COMMON + 2], ip[e, N_COMMON + 3]
-        body_point(kin, bi, f[0:3], pi, vi, ai)
-        body_point(kin, bj, f[3:6], pj, vj, aj)
-        d0, d1, d2 = pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]
-        L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) + 1e-300
-        n0, n1, n2 = d0 / L, d1 / L, d2 / L
-        Ld = n0 * (vj[0] - vi[0]) + n1 * (vj[1] - vi[1]) + n2 * (vj[2] - vi[2])
+        n0, n1, n2, L, Ld = line(kin, bi, bj, f[0:3], f[3:6], w, ai, aj)
         s = 0.0
         vd = Ld
         if mounted == 1:

@@ -7,14 +7,13 @@ instead; with neither, the spring is unloaded at the design pose.
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 import numpy as np
 from numba import njit
 from pydantic import model_validator
 
-from judder.elements._geom import add_force, body_point
+from judder.elements._geom import add_force, line
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.errors import ModelError
 from judder.model.quantity import Damping, Force, Length, Stiffness
@@ -62,22 +61,14 @@ def pack(spec: SpringDamperSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    pi = np.empty(3)
-    pj = np.empty(3)
-    vi = np.empty(3)
-    vj = np.empty(3)
+    w = np.empty(12)
     ai = np.empty(3)
     aj = np.empty(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]
         f = fp[e]
-        body_point(kin, bi, f[0:3], pi, vi, ai)
-        body_point(kin, bj, f[3:6], pj, vj, aj)
-        d0, d1, d2 = pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]
-        L = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) + 1e-300
-        n0, n1, n2 = d0 / L, d1 / L, d2 / L
-        Ld = n0 * (vj[0] - vi[0]) + n1 * (vj[1] - vi[1]) + n2 * (vj[2] - vi[2])
+        n0, n1, n2, L, Ld = line(kin, bi, bj, f[0:3], f[3:6], w, ai, aj)
         s = f[6] * (L - f[8]) + f[7] * Ld
         add_force(F, bj, -s * n0, -s * n1, -s * n2, aj[0], aj[1], aj[2])
         add_force(F, bi, s * n0, s * n1, s * n2, ai[0], ai[1], ai[2])
