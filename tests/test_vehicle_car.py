@@ -119,3 +119,15 @@ def test_dv5_changes_the_spring_rate_in_the_compiled_car(car):
     assert d0 > 0 and d1 / d0 == pytest.approx(2.25 / 2.5, rel=1e-6)
     # the preload (static force at the design length) is the trim, not the rate: unchanged
     assert _spring_force(soft, soft.y0) == pytest.approx(_spring_force(car, car.y0))
+
+
+def test_modes_rolling_at_100_kmh():
+    """Rolling, the tyres act through their slips (not as springs at the contact): body modes come
+    back to the 1-2 Hz band and the wheel hop stays at 10-17 Hz."""
+    from judder.vehicle.car import car_modes
+    md = car_modes(100.0, f_max=60.0)
+    assert _named(md, "body", "z", 0.8, 2.5), "body bounce"
+    assert _named(md, "body", "ry", 0.8, 2.5), "body pitch"
+    assert _named(md, "body", "rx", 0.8, 2.5), "body roll"
+    hop = [m for m in md if m.body.endswith(".wheel") and m.direction == "z"]
+    assert len(hop) >= 4 and all(10.0 <= m.frequency_hz <= 17.0 for m in hop), [(m.label, m.frequency_hz) for m in hop]

@@ -154,3 +154,23 @@ def equilibrium(cm, y0=None, tol_force: float = 1e-3, du=None):
     tolerance; ``du`` offsets the model inputs (a rig's road heights, a steering angle)."""
     from judder.solve.statics import equilibrium as core_equilibrium
     return core_equilibrium(cm, y0, tol_force=tol_force, du=du)
+
+
+def car_modes(speed_kmh: float = 0.0, f_max: float = 60.0, overrides: dict[str, Any] | None = None,
+              settle: float = 0.5) -> list:
+    """Modes of the car standing (``speed_kmh`` 0: about static equilibrium) or rolling straight at
+    ``speed_kmh``: every body at that speed, the wheels rolling freely, ``settle`` seconds of coasting
+    (tyre slips and suspension settle; the car slows by drag by a fraction of 1 km/h), then the
+    linearisation about that state (a steady-rolling point, not an equilibrium in x)."""
+    from judder.analysis.linear import modes
+    from judder.maneuvers.judder_braking import rolling_start
+    from judder.solve.linearize import linearize
+    from judder.solve.simulate import simulate
+    from judder.solve.statics import equilibrium as core_equilibrium
+    cm = compile_car(overrides)
+    y = core_equilibrium(cm).y
+    if speed_kmh > 0:
+        y = rolling_start(cm, y, speed_kmh / 3.6)
+        res = simulate(cm, t_end=settle, step=5e-4, output_rate=100, y0=y, progress=False)
+        y = np.asarray(res.metadata["final_state"])
+    return modes(linearize(cm, y, inputs=[], outputs=[]), f_max=f_max, f_min=0.05)
