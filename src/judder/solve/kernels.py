@@ -510,8 +510,11 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                     err_prev = err
                 if conv:
                     ok = True
-                    if it >= 4:
-                        jac_age = jac_age_max  # slow: refresh before the next step
+                    if it >= 6:
+                        # very slow: refresh before the next step. (On the car, a fresh Jacobian
+                        # every step still needs about 4 iterations at backlash and friction
+                        # switches: refreshing on moderate slowness only costs Jacobians.)
+                        jac_age = jac_age_max
                     break
                 stats[4] += 1
                 if not fresh:
