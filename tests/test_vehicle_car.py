@@ -131,3 +131,20 @@ def test_modes_rolling_at_100_kmh():
     assert _named(md, "body", "rx", 0.8, 2.5), "body roll"
     hop = [m for m in md if m.body.endswith(".wheel") and m.direction == "z"]
     assert len(hop) >= 4 and all(10.0 <= m.frequency_hz <= 17.0 for m in hop), [(m.label, m.frequency_hz) for m in hop]
+
+
+def test_grouped_jacobian_equals_coloured_one(car):
+    """The sub-model Jacobian (each body's columns with only its own elements) equals the coloured
+    full-model one on the car, rolling, to round-off."""
+    from judder.maneuvers.judder_braking import rolling_start
+    assert len(car.JG[3]) > 1, "the car should use the grouped Jacobian"
+    y = rolling_start(car, equilibrium(car).y, 30.0)
+    W = car.work()
+    du, f0 = np.zeros(0), np.empty(car.n)
+    car.code.f_eval(0.0, y, car.M, W, du, f0)
+    J1, J2 = np.empty((car.n, car.n)), np.empty((car.n, car.n))
+    car.code.fd_jacobian(0.0, y, car.M, W, du, f0, car.typ, car.cptr, car.cidx, car.rptr, car.ridx, J1)
+    car.code.fd_jacobian_grouped(0.0, y, car.M, W, du, car.typ, car.JG, car.rptr, car.ridx, J2)
+    scale = np.abs(J1).max(axis=1, keepdims=True) + 1e-300
+    assert (np.abs(J1 - J2) / scale).max() < 1e-9
+    assert np.abs(J1).max() > 0

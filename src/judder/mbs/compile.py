@@ -69,6 +69,7 @@ class CompiledModel:
     sc: np.ndarray
     n_out: int
     model_hash: str
+    JG: tuple = ()                 # sub-models for the grouped Jacobian (see _jacobian_groups)
     extra: dict = field(default_factory=dict)
 
     # -- compiled functions -------------------------------------------------------------------
@@ -95,8 +96,8 @@ class CompiledModel:
         f0 = np.empty(self.n)
         self.code.f_eval(float(t), y, self.M, W, du, f0)
         J = np.empty((self.n, self.n))
-        self.code.fd_jacobian(float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr,
-                              self.ridx, J)
+        self.code.jacobian(float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr, self.ridx,
+                           self.JG, J)
         return J
 
     def sensors(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
@@ -289,6 +290,7 @@ def compile_model(model: Model, file: str | None = None) -> CompiledModel:
         pat[np.ix_(rows, cols)] = True
     cptr, cidx, rptr, ridx = _colour(pat)
 
+    JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1)
     names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
     sc = np.concatenate([np.tile(_BODY_SC, nb), np.asarray(sc_z, float)])
     typ = np.concatenate([np.tile(_BODY_TYP, nb), np.asarray(typ_z, float)])
@@ -297,7 +299,44 @@ def compile_model(model: Model, file: str | None = None) -> CompiledModel:
                          input_units=[model.inputs[k].dimension for k in input_names], elements=infos,
                          channel_names=names, channel_units=units, chi=chi, chf=chf, pattern=pat, cptr=cptr,
                          cidx=cidx, rptr=rptr, ridx=ridx, typ=typ, sc=sc, n_out=n_out,
-                         model_hash=model_hash(model))
+                         model_hash=model_hash(model), JG=JG)
+
+
+def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours):
+    """Sub-models for the grouped Jacobian: per body, the rows of the elements acting on it (with its
+    13 columns); per element with internal states, its own row (with those columns). Rows are copies
+    (same state and output offsets); ``rngS[g]`` gives each family's rows of group g.
+
+    Worth it when the coloured Jacobian needs many colours (a chassis meeting every element); for a
+    small or chain-like model the coloured one is cheaper and is used (no groups)."""
+    nfam = rng.shape[0]
+    fam_of = np.zeros(len(ip), dtype=np.int64)
+    for f in range(nfam):
+        fam_of[rng[f, 0]:rng[f, 1]] = f
+    groups: list[tuple[list[int], list[int]]] = []
+    for b in range(nb):
+        rows = [e for e in range(len(ip)) if ip[e, 0] == b or ip[e, 1] == b]
+        groups.append((rows, list(range(NBS * b, NBS * b + NBS))))
+    for e, info in enumerate(infos):
+        if info.states.stop > info.states.start:
+            groups.append(([e], list(range(info.states.start, info.states.stop))))
+    # cost in (body + element) evaluations: grouped vs coloured
+    grouped = sum((1 + len(c)) * (nb + len(r)) for r, c in groups)
+    if grouped >= ncolours * (nb + len(ip)):
+        groups = []
+    rows_all: list[int] = []
+    rngS = np.zeros((max(len(groups), 1), nfam, 2), dtype=np.int64)
+    for g, (rows, _) in enumerate(groups):
+        for f in range(nfam):
+            rngS[g, f, 0] = len(rows_all)
+            rows_all += [e for e in rows if fam_of[e] == f]
+            rngS[g, f, 1] = len(rows_all)
+    gptr = np.zeros(len(groups) + 1, dtype=np.int64)
+    gptr[1:] = np.cumsum([len(c) for _, c in groups])
+    gcols = np.asarray([c for _, cols in groups for c in cols], dtype=np.int64)
+    ipS = ip[rows_all] if rows_all else ip[:0]
+    fpS = fp[rows_all] if rows_all else fp[:0]
+    return (np.ascontiguousarray(ipS), np.ascontiguousarray(fpS), rngS, gptr, gcols)
 
 
 _QUNITS = {"pos": "m", "vel": "m/s", "acc": "m/s^2", "angvel": "rad/s", "angacc": "rad/s^2"}

@@ -58,6 +58,45 @@ def fd_jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, J):
 
 
 @njit(cache=True)
+def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J):
+    """Dense Jacobian by forward differences on sub-models: the columns of a body are perturbed
+    with only the elements acting on that body evaluated (an element's own states with only that
+    element). Exact like the full difference quotient (no other element depends on those columns,
+    and every torque on the body is in its sub-model), and much cheaper when one body (the car's
+    chassis) meets every element: the coloured version then needs about 13 colours per body."""
+    ipS, fpS, rngS, gptr, gcols = JG[0], JG[1], JG[2], JG[3], JG[4]
+    n = y.shape[0]
+    yp = y.copy()
+    f0 = np.empty(n)
+    f1 = np.empty(n)
+    J[:, :] = 0.0
+    for g in range(gptr.shape[0] - 1):
+        Mg = (M[0], M[1], M[2], ipS, fpS, M[5], rngS[g], M[7], M[8], M[9])
+        f_eval(t, y, Mg, W, du, f0)
+        for q in range(gptr[g], gptr[g + 1]):
+            j = gcols[q]
+            h = 1.5e-8 * max(abs(y[j]), typ[j])
+            yp[j] = y[j] + h
+            f_eval(t, yp, Mg, W, du, f1)
+            yp[j] = y[j]
+            inv = 1.0 / h
+            for r in range(rptr[j], rptr[j + 1]):
+                i = ridx[r]
+                J[i, j] = (f1[i] - f0[i]) * inv
+
+
+@njit(cache=True)
+def jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, JG, J):
+    """The grouped Jacobian when the model provides groups, else the coloured one. Returns the
+    number of right-hand-side evaluations it took."""
+    if JG[3].shape[0] > 1:
+        fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J)
+        return JG[3].shape[0] - 1 + JG[4].shape[0]
+    fd_jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, J)
+    return cptr.shape[0] - 1
+
+
+@njit(cache=True)
 def lu_factor(A, piv):
     """In-place LU with partial pivoting (row-major, rank-1 updates on contiguous rows)."""
     n = A.shape[0]
@@ -405,7 +444,7 @@ def sensors_eval(t, y, M, W, du, ydot, chi, chf, out):
 
 
 @njit(cache=True)
-def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, chi,
+def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, cidx, rptr, ridx, JG, chi,
               chf, iopt, fopt, out, yout, stats):
     """Fixed-step BDF2 (variable-coefficient after step reductions; BDF1 for the first step or with
     ``order`` = 1) from (t0, y0), sampling the sensors at each ``t_out``.
@@ -435,8 +474,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     jac_age = 0
     if hist[1] == 0.0:
         f_eval(t, yn, M, W, du, f)
-        fd_jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, J)
-        stats[1] += cptr.shape[0]
+        stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
         stats[2] += 1
         hist[1] = 1.0
         hist[2] = -1.0
@@ -519,8 +557,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                 stats[4] += 1
                 if not fresh:
                     f_eval(t, yn, M, W, du, f)
-                    fd_jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, J)
-                    stats[1] += cptr.shape[0]
+                    stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                     stats[2] += 1
                     jac_age = 0
                     fresh = True
@@ -557,8 +594,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                 hcur = min(h, 2.0 * hcur)
             if jac_age >= jac_age_max:
                 f_eval(t, yn, M, W, du, f)
-                fd_jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, J)
-                stats[1] += cptr.shape[0]
+                stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                 stats[2] += 1
                 jac_age = 0
                 beta_f = -1.0

@@ -192,7 +192,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     # first call compiles or loads the cached loop; kept out of the timed run
     tc = _time.perf_counter()
     code.integrate(float(ts[0]), yn, ynm1, hist, J, NW, ts[:0], h, order, cm.M, W, cm.typ, cm.sc, cm.cptr,
-                   cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
+                   cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
     compile_s = _time.perf_counter() - tc
     wall0 = _time.perf_counter()
     bar = _progress_bar(progress)
@@ -210,7 +210,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                 _apply_control(cm, controller(t, yn, cm), t, control_log)
             Yc = Y[k:k1] if store_states else Y
             t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
-                               cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
+                               cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
             if stats[6] != 0:
                 elem = cm.culprit(t + h, Yc[-1], int(stats[7]))   # forces just after the last good state
