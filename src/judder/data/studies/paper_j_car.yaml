@@ -3,7 +3,7 @@
 # four retained factors: a 25-run central composite design (16 factorial + 8 axial at alpha =
 # sqrt(2) + 1 centre), a quadratic fit with ANOVA, SQP on the surface and a verification run.
 # Each run is a full judder braking maneuver (180 to 70 km/h): at the present speed of the full car
-# (real-time factor about 0.7, see `judder bench judder`) a run takes about 25 s of one core.
+# (real-time factor about 1.2, see `judder bench judder`) a run takes about 17 s of one core.
 name: paper-j-default-car
 description: >
   G-bush, rack-housing mount and A-bush hardness and the damper scale of the default car; the
