@@ -155,6 +155,26 @@ def _rotvec(r00, r11, r22, vx, vy, vz, out):
 
 
 @njit(inline="always")
+def _jr_inv_mul(th0, th1, th2, v, sign, out):
+    """out = (I + sign/2 [th]x + c [th]x^2) v, c = 1/t^2 - (1 + cos t)/(2 t sin t) (series below 0.1 rad)."""
+    t2 = th0 * th0 + th1 * th1 + th2 * th2
+    if t2 < 1e-2:  # series to t^4: relative error below 1e-10 for |theta| < 0.1 rad
+        c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
+    else:
+        t = math.sqrt(t2)
+        c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
+    a0 = th1 * v[2] - th2 * v[1]      # th x v
+    a1 = th2 * v[0] - th0 * v[2]
+    a2 = th0 * v[1] - th1 * v[0]
+    b0 = th1 * a2 - th2 * a1          # th x (th x v)
+    b1 = th2 * a0 - th0 * a2
+    b2 = th0 * a1 - th1 * a0
+    out[0] = v[0] + 0.5 * sign * a0 + c * b0
+    out[1] = v[1] + 0.5 * sign * a1 + c * b1
+    out[2] = v[2] + 0.5 * sign * a2 + c * b2
+
+
+@njit(inline="always")
 def jr_inv_T_apply(th0, th1, th2, m, out):
     """out = J_r(theta)^{-T} m, with J_r the right Jacobian of SO(3).
 
@@ -162,40 +182,10 @@ def jr_inv_T_apply(th0, th1, th2, m, out):
     body-fixed virtual rotation; using dV/dtheta directly would not conserve energy at finite angles.
     J_r^{-1} = I + 1/2 [th]x + c [th]x^2, so J_r^{-T} = I - 1/2 [th]x + c [th]x^2.
     """
-    t2 = th0 * th0 + th1 * th1 + th2 * th2
-    if t2 < 1e-2:  # series to t^4: relative error below 1e-10 for |theta| < 0.1 rad
-        c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
-    else:
-        t = math.sqrt(t2)
-        c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
-    # th x m
-    a0 = th1 * m[2] - th2 * m[1]
-    a1 = th2 * m[0] - th0 * m[2]
-    a2 = th0 * m[1] - th1 * m[0]
-    # th x (th x m)
-    b0 = th1 * a2 - th2 * a1
-    b1 = th2 * a0 - th0 * a2
-    b2 = th0 * a1 - th1 * a0
-    out[0] = m[0] - 0.5 * a0 + c * b0
-    out[1] = m[1] - 0.5 * a1 + c * b1
-    out[2] = m[2] - 0.5 * a2 + c * b2
+    _jr_inv_mul(th0, th1, th2, m, -1.0, out)
 
 
 @njit(inline="always")
 def jr_inv_apply(th0, th1, th2, w, out):
     """out = J_r(theta)^{-1} w: rate of the rotation vector from the body-fixed relative angular velocity."""
-    t2 = th0 * th0 + th1 * th1 + th2 * th2
-    if t2 < 1e-2:  # series to t^4: relative error below 1e-10 for |theta| < 0.1 rad
-        c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
-    else:
-        t = math.sqrt(t2)
-        c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
-    a0 = th1 * w[2] - th2 * w[1]
-    a1 = th2 * w[0] - th0 * w[2]
-    a2 = th0 * w[1] - th1 * w[0]
-    b0 = th1 * a2 - th2 * a1
-    b1 = th2 * a0 - th0 * a2
-    b2 = th0 * a1 - th1 * a0
-    out[0] = w[0] + 0.5 * a0 + c * b0
-    out[1] = w[1] + 0.5 * a1 + c * b1
-    out[2] = w[2] + 0.5 * a2 + c * b2
+    _jr_inv_mul(th0, th1, th2, w, 1.0, out)
