@@ -135,19 +135,32 @@ def _fz62(p, rl, fx, fy, gamma, omega, rw, dpi):
 
 @_jit
 def _rho62(p, fz, fx, fy, gamma, omega, rw, dpi, rho61):
-    """Deflection solving Fz62(Rl) = fz by bisection; falls back to the MF 6.1 value."""
-    lo = 0.0
-    hi = min(3.0 * rho61 + 1e-3, rw)
-    if not (_fz62(p, rw - hi, fx, fy, gamma, omega, rw, dpi) > fz):
+    """Deflection solving Fz62(Rl) = fz, bracketed regula falsi with the Illinois modification
+    (superlinear, a handful of evaluations instead of bisection's 60); falls back to the MF 6.1
+    value when the bracket does not hold."""
+    a, fa = 0.0, -fz                   # Fz62 at zero deflection is zero
+    b = min(3.0 * rho61 + 1e-3, rw)
+    fb = _fz62(p, rw - b, fx, fy, gamma, omega, rw, dpi) - fz
+    if not (fb > 0.0):
         return rho61
+    c = rho61
+    side = 0
     for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        f = _fz62(p, rw - mid, fx, fy, gamma, omega, rw, dpi)
-        if f > fz:
-            hi = mid
+        c = (a * fb - b * fa) / (fb - fa)
+        fc = _fz62(p, rw - c, fx, fy, gamma, omega, rw, dpi) - fz
+        if abs(fc) <= 1e-10 * max(fz, 1.0) or b - a < 1e-13:
+            return c
+        if fc > 0.0:
+            b, fb = c, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
         else:
-            lo = mid
-    return 0.5 * (lo + hi)
+            a, fa = c, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return c
 
 
 @_jit
