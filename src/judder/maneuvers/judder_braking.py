@@ -119,13 +119,16 @@ class DecelerationController:
     """Total mean brake torque for a constant deceleration: feed-forward plus PI on speed error."""
 
     def __init__(self, m: JudderBraking, mass: float, radius: float, chassis_index: int, v0: float,
-                 t_start: float = 0.0, ramp: float = 0.0):
+                 t_start: float = 0.0, ramp: float = 0.0, min_torque: float = 0.0):
         self.dt = m.control_dt
         self.m, self.mass, self.r = m, mass, radius
         self.b = chassis_index
         self.v0, self.t0, self.ramp = v0, t_start, ramp
         self.a = m.deceleration_g * G
         self.integral = 0.0
+        # floor on the total torque: the front discs' mean torque stays above their BTV amplitude,
+        # so the brake never releases and re-engages every wheel turn while the torque ramps in
+        self.min_torque = min_torque
         self.log: list[tuple[float, float, float]] = []
 
     def v_ref(self, t: float) -> float:
@@ -143,7 +146,7 @@ class DecelerationController:
         k = self.mass * self.r
         torque = k * (a_ref + self.m.speed_gain * err + self.m.integral_gain * self.integral)
         self.log.append((t, v, torque))
-        return {self.m.brake_input: max(0.0, torque)}
+        return {self.m.brake_input: max(self.min_torque, torque)}
 
 
 def run(model: Model | None = None, maneuver: JudderBraking | None = None, progress: bool | None = None,
@@ -168,7 +171,9 @@ def run(model: Model | None = None, maneuver: JudderBraking | None = None, progr
     v_pre = v0 + a * (m.pre_roll - 0.5 * m.ramp)
     y = rolling_start(cm, st.y, v_pre)
     radius = _mean_rolling_radius(cm, st.y) or radius
-    ctrl = DecelerationController(m, total_mass(cm), radius, chassis, v_pre, t_start=-m.pre_roll, ramp=m.ramp)
+    floor = 1.5 * m.btv_ratio * mean_front / (m.front_share / 2)    # see DecelerationController
+    ctrl = DecelerationController(m, total_mass(cm), radius, chassis, v_pre, t_start=-m.pre_roll, ramp=m.ramp,
+                                  min_torque=floor)
     pre = simulate(cm, t0=-m.pre_roll, t_end=0.0, step=m.step, output_rate=m.output_rate, y0=y,
                    controller=ctrl, progress=False)
     y0 = np.asarray(pre.metadata["final_state"])
