@@ -89,5 +89,26 @@ class PackContext:
     def local_frame(self, body: str, A_ground: np.ndarray) -> np.ndarray:
         return self.poses[body][1].T @ A_ground
 
+    def line(self, spec) -> tuple[np.ndarray, np.ndarray, float]:
+        """End points (ground, design pose) and length of a point-to-point element (``point_i`` on
+        ``i``, ``point_j`` on ``j``); coincident points are an error (no line of action)."""
+        from judder.errors import ModelError
+        pi, pj = self.point(spec.point_i), self.point(spec.point_j)
+        L = float(np.linalg.norm(pj - pi))
+        if L < 1e-9:
+            raise ModelError("point_i and point_j coincide: the line of action is undefined",
+                             field=f"elements.{self.element_name}")
+        return pi, pj, L
+
+    @staticmethod
+    def free_length(spec, L: float) -> float:
+        """Free length of a spring: ``free_length``, or from a compression ``preload`` at the design
+        length ``L``, or ``L`` (unloaded at the design pose)."""
+        if spec.free_length is not None:
+            return spec.free_length
+        if spec.preload is not None:
+            return L + spec.preload / spec.stiffness
+        return L
+
     def input(self, name: str) -> int:
         return self.input_index[name]

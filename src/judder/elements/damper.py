@@ -92,10 +92,7 @@ def slopes(v: np.ndarray, f: np.ndarray, mode: str) -> np.ndarray:
 
 
 def pack(spec: DamperSpec, ctx) -> Packed:
-    pi, pj = ctx.point(spec.point_i), ctx.point(spec.point_j)
-    if np.linalg.norm(pj - pi) < 1e-9:
-        raise ModelError("point_i and point_j coincide: the line of action is undefined",
-                         field=f"elements.{ctx.element_name}")
+    pi, pj, _ = ctx.line(spec)
     v, f = spec.curve()
     d = slopes(v, f, spec.interpolation)
     mounted = spec.mount_stiffness is not None

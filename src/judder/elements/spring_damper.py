@@ -15,7 +15,6 @@ from pydantic import model_validator
 
 from judder.elements._geom import add_force, line
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
-from judder.errors import ModelError
 from judder.model.quantity import Damping, Force, Length, Stiffness
 from judder.model.schema import PointRef, Strict
 
@@ -43,17 +42,8 @@ class SpringDamperSpec(Strict):
 
 
 def pack(spec: SpringDamperSpec, ctx) -> Packed:
-    pi, pj = ctx.point(spec.point_i), ctx.point(spec.point_j)
-    L = float(np.linalg.norm(pj - pi))
-    if L < 1e-9:
-        raise ModelError("point_i and point_j coincide: the line of action is undefined",
-                         field=f"elements.{ctx.element_name}")
-    if spec.free_length is not None:
-        L0 = spec.free_length
-    elif spec.preload is not None:
-        L0 = L + spec.preload / spec.stiffness
-    else:
-        L0 = L
+    pi, pj, L = ctx.line(spec)
+    L0 = ctx.free_length(spec, L)
     fp = list(ctx.local_point(spec.i, pi)) + list(ctx.local_point(spec.j, pj)) + [spec.stiffness,
                                                                                  spec.damping, L0]
     return Packed(ip=[], fp=fp, outputs=["length", "velocity", "force"], output_units=["m", "m/s", "N"])
