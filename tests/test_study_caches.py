@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from judder.maneuvers.judder_braking import _warm_up, study_evaluator
@@ -59,3 +60,31 @@ def test_runs_record_their_setup_and_loop_time():
     assert info["simulated_s"] == pytest.approx((180 - V_END) / 3.6 / (0.2 * 9.80665), abs=2e-3)
     # the set-up is what the recorded loop does not cover, stage by stage
     assert info["setup_s"] >= sum(info[k] for k in stages) - info["stage.recorded_s"]
+
+
+def test_design_point_statics_from_the_nominal_equilibrium():
+    """A design point settled from the nominal car's equilibrium (Gauss-Newton alone) is an
+    equilibrium of that point: same wheel loads as its own cold statics to within 0.5 N of 2.5-4 kN, and
+    it keeps the nominal car's free coordinates (disc angles), which a cold start leaves elsewhere."""
+    from judder.maneuvers.judder_braking import JudderBraking, _prepared_car, nominal_equilibrium
+    from judder.solve.statics import equilibrium
+
+    m = JudderBraking()
+    names, y_nom = nominal_equilibrium(m)
+    cm = _prepared_car(m, B)
+    assert list(cm.state_names) == names
+    warm, cold = equilibrium(cm, y0=y_nom, relax=False), equilibrium(cm)
+    assert warm.success and warm.residual_force < 1e-4
+    assert warm.message.startswith("0 relaxation steps")
+
+    def loads(y):
+        eo = cm.element_outputs(0.0, y)
+        return np.array([eo[e.outputs][e.output_names.index("Fz")] for e in cm.elements
+                         if cm.model.elements[e.name].type == "tire"])
+
+    assert np.abs(loads(warm.y) - loads(cold.y)).max() < 0.5   # 0.1 N measured
+    # the points differ (B is not the nominal car), so the loads moved a little from the nominal ones
+    assert np.abs(loads(warm.y) - loads(y_nom)).max() > 0.3   # 0.7 N measured
+    discs = [names.index(n) for n in names if n.endswith("brake.theta")]
+    assert len(discs) == 4
+    assert np.abs(warm.y[discs] - y_nom[discs]).max() < 1e-6 < np.abs(cold.y[discs] - y_nom[discs]).max()

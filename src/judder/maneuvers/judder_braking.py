@@ -151,11 +151,15 @@ class DecelerationController:
 
 
 def run(model: Model | None = None, maneuver: JudderBraking | None = None, progress: bool | None = None,
-        overrides: dict | None = None):
+        overrides: dict | None = None, statics_start: np.ndarray | None = None):
     """Run the maneuver on ``model`` (default: the shipped car) and return its Result.
 
+    ``statics_start``: a state of the same model layout (e.g. the nominal car's equilibrium, see
+    ``nominal_equilibrium``) that static equilibrium starts from by Gauss-Newton alone; when that
+    does not converge the equilibrium is found from the model's own start as usual.
     ``metadata["setup_timings"]`` gives the wall seconds of each set-up stage (load, compile,
-    statics, pre-roll, ...) so a study can tell set-up from the recorded simulation."""
+    statics, pre-roll, ...) so a study can tell set-up from the recorded simulation;
+    ``metadata["statics"]`` says how statics started and what it did."""
     from judder.solve.simulate import simulate
     from judder.solve.statics import equilibrium
     lap = _Laps()
@@ -174,7 +178,13 @@ def run(model: Model | None = None, maneuver: JudderBraking | None = None, progr
     lap("prepare_s")
     cm = compile_model(prepared)
     lap("compile_s")
-    st = equilibrium(cm)
+    st, how = None, "model start"
+    if statics_start is not None and len(statics_start) == cm.n:
+        st = equilibrium(cm, y0=statics_start, relax=False)
+        how = "given start"
+        if not st.success:
+            st, how = None, "model start (Gauss-Newton from the given start did not converge)"
+    st = st or equilibrium(cm)
     lap("statics_s")
     chassis = cm.body_names.index(m.chassis)
     # pre-roll from a slightly higher speed so the recorded run starts at v0
@@ -193,6 +203,7 @@ def run(model: Model | None = None, maneuver: JudderBraking | None = None, progr
                    controller=ctrl, progress=progress,
                    metadata={"maneuver": {"name": "judder_braking", **asdict(m)},
                              "statics_residual_force_N": st.residual_force,
+                             "statics": {"start": how, "message": st.message, "success": bool(st.success)},
                              "pre_roll_wall_s": pre.metadata["wall_time_s"]})
     lap("recorded_s")
     res.metadata["setup_timings"] = lap.laps
@@ -226,38 +237,80 @@ RESPONSES = {"rms_steering_wheel": "steering.steering_wheel_rim.acc_lat",
              "rms_rack_housing": "steering.rack_housing.acc_lat"}
 
 
-def study_evaluator(params: dict[str, float], v_end_kmh: float = 70.0) -> dict:
+def _prepared_car(m: JudderBraking, overrides: dict | None = None) -> CompiledModel:
+    from judder.model.load import load_model
+    from judder.vehicle.car import default_car_path
+    model = load_model(default_car_path(), overrides)
+    mass = sum(b.mass for b in model.bodies.values())
+    return compile_model(prepare_model(model, m, mass * m.deceleration_g * G * 0.3 * m.front_share / 2))
+
+
+_NOMINAL: dict = {}     # per process: the nominal car's equilibrium, by what determines it
+
+
+def nominal_equilibrium(m: JudderBraking) -> tuple[list[str], np.ndarray]:
+    """State names and static equilibrium of the shipped car without overrides, prepared for ``m``
+    (found from the model's own start, relaxation and Gauss-Newton; kept for the process)."""
+    from judder.solve.statics import equilibrium
+    from judder.vehicle.car import default_car_path
+    path = default_car_path()
+    key = (str(path), path.stat().st_mtime_ns,
+           tuple((k, repr(v)) for k, v in sorted(asdict(m).items()) if k != "v_end_kmh"))
+    if key not in _NOMINAL:
+        cm = _prepared_car(m)
+        _NOMINAL.clear()
+        _NOMINAL[key] = (list(cm.state_names), equilibrium(cm).y)
+    return _NOMINAL[key]
+
+
+def study_evaluator(params: dict[str, float], v_end_kmh: float = 70.0, statics: str = "nominal") -> dict:
     """Design-of-experiments evaluator (``judder study``): the default car with ``params`` as
     overrides (dotted paths, SI values, e.g. ``parameters.dv1_gbush_hardness``), the judder maneuver,
     and the RMS (mean removed) of the path sensors in m/s^2. ``_info`` (not a response): seconds of
-    set-up (everything but the recorded simulation loop), of that loop, and of each set-up stage."""
+    set-up (everything but the recorded simulation loop), of that loop, and of each set-up stage.
+
+    ``statics``: ``"nominal"`` (default) settles each design point by Gauss-Newton from the nominal
+    car's equilibrium, so every point starts with the same free coordinates (disc and wheel angles,
+    the car's place on the road, the tyres' contact deflections) and the points differ only by their
+    factors, whatever run a worker did before; ``"cold"`` finds each point's equilibrium from the
+    model's own start (pseudo-transient relaxation first, about 30 times slower)."""
     from judder.analysis.signals import rms_of
+    if statics not in ("nominal", "cold"):
+        raise ModelError(f"statics must be 'nominal' or 'cold', got {statics!r}", field="evaluator_options.statics")
     t0, c0 = time.perf_counter(), time.process_time()
-    res, _ = run(maneuver=JudderBraking(v_end_kmh=v_end_kmh), progress=False, overrides=dict(params))
+    m = JudderBraking(v_end_kmh=v_end_kmh)
+    start, extra = None, {}
+    if statics == "nominal":
+        fresh = not _NOMINAL
+        names, start = nominal_equilibrium(m)
+        if fresh:
+            extra["nominal_statics_s"] = time.perf_counter() - t0
+    res, cm = run(maneuver=m, progress=False, overrides=dict(params), statics_start=start)
+    if start is not None and list(cm.state_names) != names:
+        res, cm = run(maneuver=m, progress=False, overrides=dict(params))   # another layout: own start
     out: dict = {k: rms_of(res, ch, detrend="constant") for k, ch in RESPONSES.items()}
     total = time.perf_counter() - t0
     loop = float(res.metadata["stats"]["loop_wall_s"])
     out["_info"] = {"setup_s": total - loop, "loop_s": loop, "simulated_s": float(res.t[-1] - res.t[0]),
                     "cpu_s": time.process_time() - c0,
-                    **{f"stage.{k}": v for k, v in res.metadata["setup_timings"].items()}}
+                    "statics_start": res.metadata["statics"]["start"].replace("given start", "nominal equilibrium"),
+                    **extra, **{f"stage.{k}": v for k, v in res.metadata["setup_timings"].items()}}
     return out
 
 
 def _warm_up() -> None:
     """A study worker's start: everything a run compiles or loads once per process, done before the
     first run is timed: Numba's cached right-hand side and solver loop (a 1 ms simulation of the
-    default car), the uncached JIT helpers that statics and the rolling start call from Python, and
-    the signal-analysis imports of the responses. Costs no more than the first run would pay."""
+    default car), the uncached JIT helpers that statics and the rolling start call from Python, the
+    signal-analysis imports of the responses and the nominal car's equilibrium that design points
+    start their statics from. Costs no more than the first run would pay."""
     import judder.analysis.signals  # noqa: F401  (scipy.signal)
-    from judder.model.load import load_model
     from judder.solve.simulate import simulate
     from judder.solve.statics import perturb_pose
-    from judder.vehicle.car import default_car_path
     m = JudderBraking()
-    model = load_model(default_car_path())
-    mass = sum(b.mass for b in model.bodies.values())
-    cm = compile_model(prepare_model(model, m, mass * m.deceleration_g * G * 0.3 * m.front_share / 2))
+    cm = _prepared_car(m)
     perturb_pose(cm, cm.y0, np.zeros(6 * cm.nb))
+    nominal_equilibrium(m)
     rolling_start(cm, cm.y0, 1.0)
     simulate(cm, t0=0.0, t_end=1.0 / m.output_rate, step=m.step, output_rate=m.output_rate, progress=False)
 

@@ -2,8 +2,10 @@
 # of DV1-DV6 (8 runs) would come first; this file runs the response-surface part on the paper's
 # four retained factors: a 25-run central composite design (16 factorial + 8 axial at alpha =
 # sqrt(2) + 1 centre), a quadratic fit with ANOVA, SQP on the surface and a verification run.
-# Each run is a full judder braking maneuver (180 to 70 km/h): at the present speed of the full car
-# (real-time factor about 1.2, see `judder bench judder`) a run takes about 17 s of one core.
+# Each run is a full judder braking maneuver (180 to 70 km/h, 15.6 s simulated): at real-time factor
+# 5-6 (`judder bench judder`) a run takes about 3.5 s of one core; statics starts from the nominal
+# car's equilibrium (docs/doe.md, "Statics of a design point"; `evaluator_options: {statics: cold}`
+# for each point's own cold start).
 name: paper-j-default-car
 description: >
   G-bush, rack-housing mount and A-bush hardness and the damper scale of the default car; the
