@@ -95,22 +95,35 @@ def to_si(value: Any, dimension: str, *, field: str | None = None, file: str | N
         raise ValueError(f"unknown dimension {dimension!r}")
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         x = float(value)
+    elif isinstance(value, str):
+        try:
+            x = _text_to_si(value, dimension)
+        except ModelError as exc:
+            raise ModelError(exc.reason, file=file, field=field) from None
     else:
-        q = parse_quantity(value, field=field, file=file)
-        target = _si(dimension)
-        if q.dimensionless and q.units == ureg.dimensionless:
-            x = float(q.magnitude)  # a bare number written as a string: SI
-        else:
-            try:
-                x = float(q.to(target).magnitude)
-            except pint.DimensionalityError:
-                want = str(ureg.Quantity(1.0, target).dimensionality)
-                raise ModelError(
-                    f"expected {dimension} [{want}], got {_dim_text(q)} (from {value!r})",
-                    file=file, field=field) from None
+        x = _quantity_to_si(parse_quantity(value, field=field, file=file), dimension, value, file, field)
     if not math.isfinite(x):
         raise ModelError(f"value {value!r} is not finite", file=file, field=field)
     return x
+
+
+@functools.lru_cache(maxsize=16384)
+def _text_to_si(text: str, dimension: str) -> float:
+    # a model file repeats the same few hundred unit strings, and a study loads it once a run: pint
+    # parses each string once a process (errors are not cached: they are raised every time)
+    return _quantity_to_si(parse_quantity(text), dimension, text, None, None)
+
+
+def _quantity_to_si(q: pint.Quantity, dimension: str, value: Any, file, field) -> float:
+    target = _si(dimension)
+    if q.dimensionless and q.units == ureg.dimensionless:
+        return float(q.magnitude)  # a bare number written as a string: SI
+    try:
+        return float(q.to(target).magnitude)
+    except pint.DimensionalityError:
+        want = str(ureg.Quantity(1.0, target).dimensionality)
+        raise ModelError(f"expected {dimension} [{want}], got {_dim_text(q)} (from {value!r})",
+                         file=file, field=field) from None
 
 
 def format_si(x: float, dimension: str) -> str:

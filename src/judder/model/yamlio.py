@@ -66,7 +66,8 @@ class SourceMap:
             del self._lines[p]
 
 
-class _Loader(yaml.SafeLoader):
+# libyaml's parser when PyYAML has it (5-10x faster; same nodes and marks), else the Python one
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     pass
 
 
