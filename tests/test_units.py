@@ -49,3 +49,16 @@ def test_wrong_dimension_in_model_names_field_and_dimensions():
 def test_unreadable_quantities_are_model_errors(bad):
     with pytest.raises(ModelError):
         to_si(bad, "mass")
+
+
+def test_repeated_strings_convert_alike_and_each_error_names_its_own_field():
+    # strings are converted once a process (a cache): the same text in another dimension is another
+    # conversion, and an error is raised again, with this call's file and field, not the first one's
+    assert to_si("2 kgf", "force") == 2 * 9.80665 and to_si("2 kgf", "force") == 2 * 9.80665
+    assert to_si("1500 mm", "length") == 1.5
+    with pytest.raises(ModelError):
+        to_si("1500 mm", "mass")
+    for field, file in (("a.mass", "one.yaml"), ("b.mass", "two.yaml")):
+        with pytest.raises(ModelError) as ei:
+            to_si("1500 mm", "mass", field=field, file=file)
+        assert (ei.value.field, ei.value.file) == (field, file)
