@@ -23,12 +23,9 @@ class ModelError(JudderError):
         super().__init__(self.one_line())
 
     def one_line(self) -> str:
-        where = self.file or "<model>"
-        if self.line is not None:
-            where += f":{self.line}"
-        if self.field:
-            where += f": {self.field}"
-        return f"{where}: {self.reason}"
+        # "file:line: field: reason"; a description built in Python or a command option has no file
+        parts = [f"{self.file}:{self.line}" if self.file and self.line is not None else self.file, self.field]
+        return ": ".join([p for p in parts if p] + [self.reason])
 
     def to_dict(self) -> dict:
         return {"error": "ModelError", "file": self.file, "line": self.line, "field": self.field,
