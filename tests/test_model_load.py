@@ -161,3 +161,23 @@ def test_hash_matches_the_compiler():
     compile_mod = pytest.importorskip("judder.mbs.compile")
     m = load_model(example_path("quarter_car"))
     assert model_hash(m) == compile_mod.model_hash(m)
+
+
+def test_hash_counts_referenced_files_by_content_not_path(tmp_path):
+    # the same model in two folders hashes alike; editing the table it reads changes the hash
+    table = "deflection [mm], force [N]\n-2, -300\n0, 0\n2, 300\n"
+    text = """
+        bodies: {b: {mass: 1, inertia: [1, 1, 1], com: [0, 0, 0]}}
+        elements:
+          bush: {type: nonlinear_bushing, i: ground, j: b, position: [0, 0, 0],
+                 directions: {x: {curve: {file: curve.csv}}}}
+    """
+    hashes = []
+    for sub in ("one", "two"):
+        d = tmp_path / sub
+        d.mkdir()
+        (d / "curve.csv").write_text(table)
+        hashes.append(model_hash(load_model(write(d, text))))
+    assert hashes[0] == hashes[1]
+    (tmp_path / "two" / "curve.csv").write_text(table.replace("300", "310"))
+    assert model_hash(load_model(tmp_path / "two" / "m.yaml")) != hashes[0]

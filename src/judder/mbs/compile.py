@@ -8,8 +8,6 @@ of the elements, family by family in registry order. ``CompiledModel.state_names
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -199,7 +197,8 @@ def _colour(pattern: np.ndarray):
 
 
 def model_hash(model: Model) -> str:
-    return hashlib.sha256(json.dumps(model.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()
+    from judder.model.load import model_hash as canonical_hash
+    return canonical_hash(model)
 
 
 def compile_model(model: Model, file: str | None = None) -> CompiledModel:

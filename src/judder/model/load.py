@@ -14,6 +14,7 @@ Order of the steps (each error is a ModelError naming file, line where known, an
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -83,9 +84,29 @@ def _build(doc: Any, smap: SourceMap, file: str | None, overrides: dict | None):
 
 
 def canonical_json(model) -> str:
-    """The validated model as canonical JSON (sorted keys, SI floats): the basis of ``model_hash``."""
-    # same form as judder.mbs.compile.model_hash, so `judder validate` and results agree
-    return json.dumps(model.model_dump(mode="json"), sort_keys=True)
+    """The validated model as canonical JSON (sorted keys, SI floats): the basis of ``model_hash``.
+    A file the model refers to by path (a ``.tir`` file, a curve table) counts by its name and
+    content, not by where the checkout lies: the same car hashes alike on every machine, and an
+    edited tyre file changes the hash."""
+    return json.dumps(_files_by_content(model.model_dump(mode="json")), sort_keys=True)
+
+
+def _files_by_content(v):
+    if isinstance(v, dict):
+        return {k: _files_by_content(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_files_by_content(x) for x in v]
+    if isinstance(v, str) and len(v) < 4096 and Path(v).is_absolute():
+        p = Path(v)
+        if p.is_file():
+            st = p.stat()
+            return f"file {p.name} sha256 {_file_digest(str(p), st.st_mtime_ns, st.st_size)}"
+    return v
+
+
+@functools.lru_cache(maxsize=256)
+def _file_digest(path: str, mtime_ns: int, size: int) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def model_hash(model) -> str:
