@@ -36,7 +36,7 @@ SECTIONS = ("bodies", "elements", "sensors", "inputs")
 TEMPLATE_KEYS = {"description", "parameters", "subsystems", *SECTIONS}
 SUBSYSTEM_KEYS = {"template", "parameters", "mirror", "connect"}
 # keys whose string value must be a reference (an unknown plain name there is an error)
-REF_KEYS = {"i", "j", "body", "reaction", "element", "input"}
+REF_KEYS = {"i", "j", "body", "reaction", "element", "input", "height_input"}
 # keys whose string values are never references (enumerations, free text)
 NON_REF_KEYS = {"type", "kind", "frame", "method", "dimension", "description", "name"}
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -226,6 +226,10 @@ def _rename_and_merge(doc, smap, tdoc, tmap, tf, sub, connect) -> None:
                     entry[k] = ref(v, k, (s, name, k))
                 elif isinstance(v, list) and all(isinstance(x, str) for x in v) and v:
                     entry[k] = [ref(x, k, (s, name, k, i)) for i, x in enumerate(v)]
+                elif isinstance(v, dict):   # a nested spec (a tyre's road): only its reference keys
+                    for k2, v2 in v.items():
+                        if k2 in REF_KEYS and isinstance(v2, str):
+                            v[k2] = ref(v2, k2, (s, name, k, k2))
 
     for s in SECTIONS:
         entries = tdoc.get(s) or {}

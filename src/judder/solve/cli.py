@@ -1,4 +1,4 @@
-"""``judder simulate``, ``judder statics``, ``judder modes``, ``judder frf``: the core on a model file.
+"""``judder simulate``, ``statics``, ``modes``, ``frf``, ``paths``: the core on a model file.
 
 Each command is a thin wrapper of a Python function here that returns a JSON-able dict.
 """
@@ -110,6 +110,36 @@ def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_
     return {"model": cm.model.name, "frequency_hz": f.tolist(), "responses": resp}
 
 
+def paths_file(path, input_: str, output: str, paths: list[str] | None = None, source: list[str] | None = None,
+               f_min: float = 0.5, f_max: float = 50.0, n: int = 200, overrides=None, figure=None) -> dict:
+    """Transfer paths about static equilibrium: the given path elements, or the cut around the
+    ``source`` bodies (names, or prefixes ending in '.': ``front_left.`` for a whole corner)."""
+    from judder.analysis.paths import cut_around, paths_figure, transfer_paths
+    cm = _compiled(path, overrides)
+    if not paths and not source:
+        raise ModelError("give the path elements (--path) or the source bodies (--source)", field="paths")
+    chosen = list(paths or [])
+    if source:
+        bodies = [b for s in source for b in cm.body_names if (b.startswith(s) if s.endswith(".") else b == s)]
+        unknown = [s for s in source if not any((b.startswith(s) if s.endswith(".") else b == s)
+                                                for b in cm.body_names)]
+        if unknown:
+            raise ModelError(f"no body named or starting with {unknown}", file=str(path), field="source")
+        chosen += [p for p in cut_around(cm, bodies) if p not in chosen]
+    for name, where in ((input_, cm.input_names), (output, cm.channel_names)):
+        if name not in where:
+            import difflib
+            near = difflib.get_close_matches(name, where, n=3)
+            raise ModelError(f"unknown {'input' if where is cm.input_names else 'output'} {name!r}"
+                             + (f"; did you mean {near}?" if near else ""), file=str(path))
+    y0, _ = _start_state(cm, True)
+    pa = transfer_paths(cm, y0, input_, output, chosen, np.linspace(f_min, f_max, n))
+    out = {"model": cm.model.name, **pa.to_dict()}
+    if figure is not None:
+        out["figure"] = str(paths_figure(pa, figure))
+    return out
+
+
 def register(app: typer.Typer) -> None:
     from judder.cli import emit
     from judder.model.overrides import parse_set
@@ -167,4 +197,28 @@ def register(app: typer.Typer) -> None:
         s = frf_file(model, input_, output, f_min, f_max, n, parse_set(set_))
         lines = [f"{k}: peak {v['peak_magnitude']:.4g} {v['unit']} at {v['peak_hz']:.2f} Hz"
                  for k, v in s["responses"].items()]
+        emit(s, as_json, "\n".join(lines))
+
+    @app.command("paths")
+    def paths_cmd(model: Path = typer.Argument(...),
+                  input_: str = typer.Option(..., "--input", help="Model input (e.g. front_left.road)."),
+                  output: str = typer.Option(..., "--output", help="Target sensor channel."),
+                  path: list[str] = typer.Option(None, "--path", help="A path element (repeatable)."),
+                  source: list[str] = typer.Option(None, "--source", help="Source body or prefix 'name.' "
+                                                   "(repeatable): the paths are the elements that cut it off."),
+                  f_min: float = typer.Option(0.5, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
+                  n: int = typer.Option(200, "--n"), figure: Path = typer.Option(None, "--figure", help="PNG."),
+                  set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
+        """Transfer paths: each path's contribution to the FRF from an input to a target sensor."""
+        s = paths_file(model, input_, output, path, source, f_min, f_max, n, parse_set(set_), figure)
+        k = int(np.argmax(s["total"]["magnitude"]))
+        fk = s["frequency_hz"][k]
+        lines = [f"{s['output']} / {s['input']} [{s['unit']}], receiver: {len(s['receiver'])} bodies, "
+                 f"closure {s['closure']:.1e}", f"peak of the total {s['total']['magnitude'][k]:.4g} at {fk:.2f} Hz",
+                 f"{'path':32s} {'RMS over band':>14s} {'at peak':>12s}"]
+        for r in s["ranking"]:
+            lines.append(f"{r['path']:32s} {r['rms']:14.4g} "
+                         f"{s['paths'][r['path']]['contribution']['magnitude'][k]:12.4g}")
+        if s.get("figure"):
+            lines.append(f"figure: {s['figure']}")
         emit(s, as_json, "\n".join(lines))

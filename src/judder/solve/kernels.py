@@ -177,6 +177,13 @@ def normalise_quaternions(y, nb):
 def sensors_eval(t, y, M, W, du, ydot, chi, chf, out):
     """Sensor channels at (t, y). Accelerations come from the equations of motion (ydot)."""
     f_eval(t, y, M, W, du, ydot)
+    sensors_of(y, W, ydot, chi, chf, out)
+
+
+@njit(cache=True)
+def sensors_of(y, W, ydot, chi, chf, out):
+    """Sensor channels from the state y, a state derivative ydot and the kinematics and element
+    outputs an evaluation at y left in W (transfer paths vary ydot alone)."""
     kin = W[0]
     eout = W[2]
     q = np.empty(3)

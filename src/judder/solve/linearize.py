@@ -54,6 +54,30 @@ def _jr_inv(phi: np.ndarray, w: np.ndarray) -> np.ndarray:
     return w + 0.5 * a + c * np.cross(phi, a)
 
 
+def state_map(cm: CompiledModel, y_ref: np.ndarray):
+    """The function from the linear model's reduced state x (poses, velocities, internal states:
+    ``LinearModel.state_names``) to the model's full state about ``y_ref``."""
+    nb = cm.nb
+    nz = cm.n - NBS * nb
+
+    def full_state(x):
+        y = perturb_pose(cm, y_ref, x[:6 * nb])
+        for b in range(nb):
+            o = NBS * b
+            y[o + 7:o + 13] = y_ref[o + 7:o + 13] + x[6 * nb + 6 * b:6 * nb + 6 * b + 6]
+        if nz:
+            y[NBS * nb:] = y_ref[NBS * nb:] + x[12 * nb:]
+        return y
+    return full_state
+
+
+def fd_steps(cm: CompiledModel) -> np.ndarray:
+    """Central-difference steps in the reduced state: poses 1e-7 (m, rad), velocities 1e-6, internal
+    states 1e-7."""
+    nb, nz = cm.nb, cm.n - NBS * cm.nb
+    return np.concatenate([np.full(6 * nb, 1e-7), np.full(6 * nb, 1e-6), np.full(nz, 1e-7)])
+
+
 def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0,
               inputs: list[str] | None = None, outputs: list[str] | None = None) -> LinearModel:
     """Linear model about ``y_ref`` (default the model's initial state) for the named inputs (default
@@ -79,14 +103,7 @@ def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0
     nu = len(cm.input_names)
     W = cm.work()
 
-    def full_state(x):
-        y = perturb_pose(cm, y_ref, x[:6 * nb])
-        for b in range(nb):
-            o = NBS * b
-            y[o + 7:o + 13] = y_ref[o + 7:o + 13] + x[6 * nb + 6 * b:6 * nb + 6 * b + 6]
-        if nz:
-            y[NBS * nb:] = y_ref[NBS * nb:] + x[12 * nb:]
-        return y
+    full_state = state_map(cm, y_ref)
 
     def F(x, du):
         y = full_state(x)
@@ -104,7 +121,7 @@ def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0
     def G(x, du):
         return cm.sensors(t, full_state(x), du, W=W)[out_idx]
 
-    steps = np.concatenate([np.full(6 * nb, 1e-7), np.full(6 * nb, 1e-6), np.full(nz, 1e-7)])
+    steps = fd_steps(cm)
     x0 = np.zeros(n)
     du0 = np.zeros(nu)
     A = np.empty((n, n))

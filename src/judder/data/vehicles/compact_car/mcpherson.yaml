@@ -146,6 +146,7 @@ elements:
     center: wheel.centre
     spin_axis: [0, 1, 0]
     forward: [1, 0, 0]
+    road: {type: flat, height_input: road}   # the corner's road height (0 unless a rig or an FRF moves it)
   brake:                        # disc brake: torque between knuckle and wheel (the judder path)
     type: disc_brake
     i: knuckle
