@@ -49,6 +49,7 @@ _GROUPS = [
     "judder.bench",
     "judder.demo",
     "judder.vehicle.cli",
+    "judder.maneuvers.cli",
 ]
 
 

@@ -1,0 +1,55 @@
+"""``judder sweep``: a sine sweep on a model input and the frequency responses it measures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    from judder.cli import emit
+    from judder.model.overrides import parse_set
+
+    @app.command("sweep")
+    def sweep_cmd(model: Path = typer.Argument(..., help="Model file (YAML)."),
+                  input_: str = typer.Option(..., "--input", help="Model input to sweep (e.g. front_left.road)."),
+                  amplitude: str = typer.Option(..., "--amplitude", help="Amplitude with units, e.g. '1 mm'."),
+                  output: list[str] = typer.Option(..., "--output", help="Sensor channel (repeatable)."),
+                  f0: float = typer.Option(1.0, "--f0", help="Start frequency [Hz]."),
+                  f1: float = typer.Option(50.0, "--f1", help="End frequency [Hz]."),
+                  duration: float = typer.Option(20.0, "--duration", help="Sweep time [s]."),
+                  step: float = typer.Option(5e-4, "--step", help="Integrator step [s]."),
+                  out: Path = typer.Option(None, "--out", help="Write the run's Result (.parquet, .csv, .mat, .mf4)."),
+                  figure: Path = typer.Option(None, "--figure", help="Bode and coherence picture (PNG)."),
+                  set_: list[str] = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable)."),
+                  as_json: bool = typer.Option(False, "--json")):
+        """Sine sweep from static equilibrium: H1 and coherence per output against the linear FRF."""
+        from judder.errors import ModelError
+        from judder.maneuvers.sweep import Sweep, run_sweep, sweep_figure
+        if out is not None and out.suffix.lower() not in (".parquet", ".csv", ".mat", ".mf4", ".mdf"):
+            raise ModelError(f"unknown result format {out.suffix!r}; use .parquet, .csv, .mat or .mf4", field="--out")
+        sr = run_sweep(model, Sweep(input=input_, amplitude=amplitude, outputs=list(output), f0=f0, f1=f1,
+                                    duration=duration, step=step), overrides=parse_set(set_))
+        s = dict(sr.summary)
+        if out is not None:
+            writer = {".parquet": sr.result.save, ".csv": sr.result.to_csv, ".mat": sr.result.to_mat,
+                      ".mf4": sr.result.to_mdf, ".mdf": sr.result.to_mdf}[out.suffix.lower()]
+            s["output"] = str(writer(out))
+        if figure is not None:
+            s["figure"] = str(sweep_figure(sr, figure))
+        s["frequency_hz"] = sr.frequency_hz.tolist()
+        s["responses"] = {o: {"magnitude": abs(sr.H[o]).tolist(), "coherence": sr.coherence[o].tolist(),
+                              "linear_magnitude": abs(sr.H_linear[o]).tolist()} for o in sr.H}
+        lines = [f"sweep of {input_} ({amplitude}) {f0:g}-{f1:g} Hz in {duration:g} s: real-time factor "
+                 f"{s['real_time_factor']:.1f}, resolution {s['resolution_hz']:.2f} Hz"]
+        for o, v in s["outputs"].items():
+            diff = v["median_magnitude_difference"]
+            lines.append(f"  {o}: peak {v['peak']:.4g} {v['unit']} at {v['peak_hz']:.2f} Hz "
+                         f"(linear {v['linear_peak']:.4g} at {v['linear_peak_hz']:.2f} Hz); "
+                         f"coherent {100 * v['coherent_share']:.0f} % of the band, "
+                         f"median |H| difference there " + ("-" if diff is None else f"{100 * diff:.1f} %"))
+        for k in ("output", "figure"):
+            if s.get(k):
+                lines.append(f"{k}: {s[k]}")
+        emit(s, as_json, "\n".join(lines))
