@@ -15,9 +15,9 @@ import numpy as np
 from numba import njit
 from pydantic import field_validator
 
-from judder.elements._geom import add_force, add_torque, body_frame
+from judder.elements._geom import add_force, add_torque
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Packed
-from judder.mbs.rotations import jr_inv_apply, jr_inv_T_apply, relative_rotvec
+from judder.mbs.rotations import jr_inv_mul3, rotvec3
 from judder.model.quantity import Damp3, Force3, RotDamp3, RotStiff3, Stiff3, Torque3
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -95,11 +95,12 @@ def pack(spec: BushingSpec, ctx) -> Packed:
     return Packed(ip=[int(diagonal)], fp=fp, outputs=list(OUTPUTS), output_units=list(UNITS))
 
 
-# Scratch floats of the helpers below: frames Mi (0:9) and Mj (9:18) in ground, x = [dx; theta] (18:24),
-# its rate (24:30), the generalised force g (30:36), the torque in frame j (36:39). A kernel allocates
-# one such array per call, not one per quantity (each np.empty costs about as much as a small element).
-W_MI, W_MJ, W_X, W_XD, W_G, W_M = 0, 9, 18, 24, 30, 36
-N_WORK = 39
+# Scratch floats of the kernels: x = [dx; theta] (0:6), its rate (6:12), the generalised force g
+# (12:18). A kernel allocates one such array per call. Frames and lever arms travel as scalars
+# (the tuple ``geo`` of ``deflection``): slicing or passing small arrays into inlined helpers costs
+# Numba reference-count updates, which took about half of a bushing's time.
+W_X, W_XD, W_G = 0, 6, 12
+N_WORK = 18
 
 
 @njit(inline="always")
@@ -111,17 +112,28 @@ def lever(kin, b, s0, s1, s2):
 
 
 @njit(inline="always")
-def deflection(kin, bi, bj, f, w):
-    """Bushing deflection x = [dx; theta], its rate and the frames Mi, Mj (ground) into the scratch ``w``.
+def frame(kin, b, fp, e, o):
+    """Ground axes M = R A (row-major, 9 scalars) of the frame A = fp[e, o:o + 9] fixed in body b
+    (as ``body_frame``)."""
+    r0, r1, r2, r3, r4, r5, r6, r7, r8 = (kin[b, 3], kin[b, 4], kin[b, 5], kin[b, 6], kin[b, 7], kin[b, 8],
+                                          kin[b, 9], kin[b, 10], kin[b, 11])
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = (fp[e, o], fp[e, o + 1], fp[e, o + 2], fp[e, o + 3], fp[e, o + 4],
+                                          fp[e, o + 5], fp[e, o + 6], fp[e, o + 7], fp[e, o + 8])
+    return (r0 * a0 + r1 * a3 + r2 * a6, r0 * a1 + r1 * a4 + r2 * a7, r0 * a2 + r1 * a5 + r2 * a8,
+            r3 * a0 + r4 * a3 + r5 * a6, r3 * a1 + r4 * a4 + r5 * a7, r3 * a2 + r4 * a5 + r5 * a8,
+            r6 * a0 + r7 * a3 + r8 * a6, r6 * a1 + r7 * a4 + r8 * a7, r6 * a2 + r7 * a5 + r8 * a8)
 
-    ``f`` is the fp row (s_i, s_j, A_i, A_j first). Returns the lever arms of the point p_j on j from
-    the centre of mass of j and from that of i (p_j - r_i: the reaction on i acts at p_j)."""
-    Mi = w[W_MI:W_MI + 9]
-    Mj = w[W_MJ:W_MJ + 9]
-    body_frame(kin, bi, f[6:15], Mi)
-    body_frame(kin, bj, f[15:24], Mj)
-    ai0, ai1, ai2 = lever(kin, bi, f[0], f[1], f[2])
-    aj0, aj1, aj2 = lever(kin, bj, f[3], f[4], f[5])
+
+@njit(inline="always")
+def deflection(kin, bi, bj, fp, e, w):
+    """Bushing deflection x = [dx; theta] and its rate into ``w`` (W_X, W_XD) for element row e of
+    ``fp`` (s_i, s_j, A_i, A_j first). Returns ``geo``: the frames Mi, Mj (ground, row-major) and the
+    lever arms of the point p_j on j from the centre of mass of j and from that of i (p_j - r_i: the
+    reaction on i acts at p_j), 24 scalars."""
+    i0, i1, i2, i3, i4, i5, i6, i7, i8 = frame(kin, bi, fp, e, 6)
+    j0, j1, j2, j3, j4, j5, j6, j7, j8 = frame(kin, bj, fp, e, 15)
+    ai0, ai1, ai2 = lever(kin, bi, fp[e, 0], fp[e, 1], fp[e, 2])
+    aj0, aj1, aj2 = lever(kin, bj, fp[e, 3], fp[e, 4], fp[e, 5])
     wi0, wi1, wi2 = kin[bi, 15], kin[bi, 16], kin[bi, 17]
     wj0, wj1, wj2 = kin[bj, 15], kin[bj, 16], kin[bj, 17]
     pj0, pj1, pj2 = kin[bj, 0] + aj0, kin[bj, 1] + aj1, kin[bj, 2] + aj2
@@ -132,38 +144,47 @@ def deflection(kin, bi, bj, f, w):
     e0 = (kin[bj, 12] + wj1 * aj2 - wj2 * aj1) - (kin[bi, 12] + wi1 * ai2 - wi2 * ai1) - (wi1 * d2 - wi2 * d1)
     e1 = (kin[bj, 13] + wj2 * aj0 - wj0 * aj2) - (kin[bi, 13] + wi2 * ai0 - wi0 * ai2) - (wi2 * d0 - wi0 * d2)
     e2 = (kin[bj, 14] + wj0 * aj1 - wj1 * aj0) - (kin[bi, 14] + wi0 * ai1 - wi1 * ai0) - (wi0 * d1 - wi1 * d0)
-    for k in range(3):
-        w[W_X + k] = Mi[k] * d0 + Mi[3 + k] * d1 + Mi[6 + k] * d2
-        w[W_XD + k] = Mi[k] * e0 + Mi[3 + k] * e1 + Mi[6 + k] * e2
-    relative_rotvec(Mi, Mj, w[W_X + 3:W_X + 6])   # of Rrel = Mi^T Mj
+    w[W_X] = i0 * d0 + i3 * d1 + i6 * d2
+    w[W_X + 1] = i1 * d0 + i4 * d1 + i7 * d2
+    w[W_X + 2] = i2 * d0 + i5 * d1 + i8 * d2
+    w[W_XD] = i0 * e0 + i3 * e1 + i6 * e2
+    w[W_XD + 1] = i1 * e0 + i4 * e1 + i7 * e2
+    w[W_XD + 2] = i2 * e0 + i5 * e1 + i8 * e2
+    # rotation vector of Rrel = Mi^T Mj (as ``relative_rotvec``), entries r_rc = Mi[:, r] . Mj[:, c]
+    th0, th1, th2 = rotvec3(i0 * j0 + i3 * j3 + i6 * j6, i1 * j1 + i4 * j4 + i7 * j7, i2 * j2 + i5 * j5 + i8 * j8,
+                            (i2 * j1 + i5 * j4 + i8 * j7) - (i1 * j2 + i4 * j5 + i7 * j8),
+                            (i0 * j2 + i3 * j5 + i6 * j8) - (i2 * j0 + i5 * j3 + i8 * j6),
+                            (i1 * j0 + i4 * j3 + i7 * j6) - (i0 * j1 + i3 * j4 + i6 * j7))
+    w[W_X + 3] = th0
+    w[W_X + 4] = th1
+    w[W_X + 5] = th2
     # relative angular velocity in frame j, then theta' = Jr^-1 w_rel
     dw0 = wj0 - wi0
     dw1 = wj1 - wi1
     dw2 = wj2 - wi2
-    wr = (Mj[0] * dw0 + Mj[3] * dw1 + Mj[6] * dw2,
-          Mj[1] * dw0 + Mj[4] * dw1 + Mj[7] * dw2,
-          Mj[2] * dw0 + Mj[5] * dw1 + Mj[8] * dw2)
-    jr_inv_apply(w[W_X + 3], w[W_X + 4], w[W_X + 5], wr, w[W_XD + 3:W_XD + 6])
-    return aj0, aj1, aj2, pj0 - kin[bi, 0], pj1 - kin[bi, 1], pj2 - kin[bi, 2]
+    r0, r1, r2 = jr_inv_mul3(th0, th1, th2, j0 * dw0 + j3 * dw1 + j6 * dw2, j1 * dw0 + j4 * dw1 + j7 * dw2,
+                             j2 * dw0 + j5 * dw1 + j8 * dw2, 1.0)
+    w[W_XD + 3] = r0
+    w[W_XD + 4] = r1
+    w[W_XD + 5] = r2
+    return (i0, i1, i2, i3, i4, i5, i6, i7, i8, j0, j1, j2, j3, j4, j5, j6, j7, j8,
+            aj0, aj1, aj2, pj0 - kin[bi, 0], pj1 - kin[bi, 1], pj2 - kin[bi, 2])
 
 
 @njit(inline="always")
-def apply_generalised(F, bi, bj, w, aj0, aj1, aj2, ri0, ri1, ri2):
+def apply_generalised(F, bi, bj, w, geo):
     """Apply the generalised force g = dV/d[dx; theta] (bushing frame, ``w[W_G:W_G + 6]``) to bodies
-    i and j, with the frames and deflection ``deflection`` left in ``w`` and the lever arms it returned."""
-    Mi = w[W_MI:W_MI + 9]
-    Mj = w[W_MJ:W_MJ + 9]
-    g = w[W_G:W_G + 6]
-    f0 = Mi[0] * g[0] + Mi[1] * g[1] + Mi[2] * g[2]
-    f1 = Mi[3] * g[0] + Mi[4] * g[1] + Mi[5] * g[2]
-    f2 = Mi[6] * g[0] + Mi[7] * g[1] + Mi[8] * g[2]
-    add_force(F, bj, -f0, -f1, -f2, aj0, aj1, aj2)
-    add_force(F, bi, f0, f1, f2, ri0, ri1, ri2)
-    m = w[W_M:W_M + 3]
-    jr_inv_T_apply(w[W_X + 3], w[W_X + 4], w[W_X + 5], g[3:6], m)
-    t0 = Mj[0] * m[0] + Mj[1] * m[1] + Mj[2] * m[2]
-    t1 = Mj[3] * m[0] + Mj[4] * m[1] + Mj[5] * m[2]
-    t2 = Mj[6] * m[0] + Mj[7] * m[1] + Mj[8] * m[2]
+    i and j, with the deflection in ``w`` and the frames and lever arms ``geo`` of ``deflection``."""
+    g0, g1, g2, g3, g4, g5 = w[W_G], w[W_G + 1], w[W_G + 2], w[W_G + 3], w[W_G + 4], w[W_G + 5]
+    f0 = geo[0] * g0 + geo[1] * g1 + geo[2] * g2
+    f1 = geo[3] * g0 + geo[4] * g1 + geo[5] * g2
+    f2 = geo[6] * g0 + geo[7] * g1 + geo[8] * g2
+    add_force(F, bj, -f0, -f1, -f2, geo[18], geo[19], geo[20])
+    add_force(F, bi, f0, f1, f2, geo[21], geo[22], geo[23])
+    m0, m1, m2 = jr_inv_mul3(w[W_X + 3], w[W_X + 4], w[W_X + 5], g3, g4, g5, -1.0)
+    t0 = geo[9] * m0 + geo[10] * m1 + geo[11] * m2
+    t1 = geo[12] * m0 + geo[13] * m1 + geo[14] * m2
+    t2 = geo[15] * m0 + geo[16] * m1 + geo[17] * m2
     add_torque(F, bj, -t0, -t1, -t2)
     add_torque(F, bi, t0, t1, t2)
 
@@ -174,18 +195,17 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]
-        f = fp[e]
-        aj0, aj1, aj2, ri0, ri1, ri2 = deflection(kin, bi, bj, f, w)
+        geo = deflection(kin, bi, bj, fp, e, w)
         if ip[e, N_COMMON] == 1:
             for r in range(6):
-                w[W_G + r] = -f[96 + r] + (f[24 + 7 * r] * w[W_X + r] + f[60 + 7 * r] * w[W_XD + r])
+                w[W_G + r] = -fp[e, 96 + r] + (fp[e, 24 + 7 * r] * w[W_X + r] + fp[e, 60 + 7 * r] * w[W_XD + r])
         else:
             for r in range(6):
-                s = -f[96 + r]
+                s = -fp[e, 96 + r]
                 for c in range(6):
-                    s += f[24 + 6 * r + c] * w[W_X + c] + f[60 + 6 * r + c] * w[W_XD + c]
+                    s += fp[e, 24 + 6 * r + c] * w[W_X + c] + fp[e, 60 + 6 * r + c] * w[W_XD + c]
                 w[W_G + r] = s
-        apply_generalised(F, bi, bj, w, aj0, aj1, aj2, ri0, ri1, ri2)
+        apply_generalised(F, bi, bj, w, geo)
         o = ip[e, IP_OUT]
         for k in range(6):
             eout[o + k] = -w[W_G + k]

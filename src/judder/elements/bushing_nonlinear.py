@@ -301,8 +301,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]
-        f = fp[e]
-        aj0, aj1, aj2, ri0, ri1, ri2 = deflection(kin, bi, bj, f, w)
+        geo = deflection(kin, bi, bj, fp, e, w)
         o = ip[e, IP_OUT]
         m = o + 12
         # the laws of each direction written out here: an inlined helper taking arrays and branching
@@ -312,7 +311,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
             c = N_COMMON + NID * d
             xx = w[W_X + d]
             v = w[W_XD + d]
-            s = f[b] * xx + f[b + 1] * v - f[b + 2]
+            s = fp[e, b] * xx + fp[e, b + 1] * v - fp[e, b + 2]
             so = ip[e, c]
             if so >= 0:
                 s += spline_eval(tab, so, xx)
@@ -320,21 +319,21 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
             if zs >= 0:
                 iz = ip[e, IP_STATE] + zs
                 z = y[iz]
-                s += f[b + 3] * xx + f[b + 4] * z
-                ydot[iz] = bouc_wen_rate(z, v, f[b + 5], f[b + 6], f[b + 7], f[b + 8], ip[e, c + 3])
+                s += fp[e, b + 3] * xx + fp[e, b + 4] * z
+                ydot[iz] = bouc_wen_rate(z, v, fp[e, b + 5], fp[e, b + 6], fp[e, b + 7], fp[e, b + 8], ip[e, c + 3])
                 eout[m] = z
                 m += 1
             ws = ip[e, c + 2]
             if ws >= 0:
                 iw = ip[e, IP_STATE] + ws
                 q = y[iw]
-                qd = (xx - q) * f[b + 11]
-                s += f[b + 9] * q + f[b + 10] * qd
+                qd = (xx - q) * fp[e, b + 11]
+                s += fp[e, b + 9] * q + fp[e, b + 10] * qd
                 ydot[iw] = qd
             w[W_G + d] = s
             eout[o + d] = -s
             eout[o + 6 + d] = xx
-        apply_generalised(F, bi, bj, w, aj0, aj1, aj2, ri0, ri1, ri2)
+        apply_generalised(F, bi, bj, w, geo)
 
 
 FAMILY = Family(name="nonlinear_bushing", tags=("nonlinear_bushing",), schema=NonlinearBushingSpec,

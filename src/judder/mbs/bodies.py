@@ -65,18 +65,17 @@ def body_dynamics_one(y, b, bp, grav, kin, F, ydot):
     t0 = kin[b, 3] * F[b, 3] + kin[b, 6] * F[b, 4] + kin[b, 9] * F[b, 5]
     t1 = kin[b, 4] * F[b, 3] + kin[b, 7] * F[b, 4] + kin[b, 10] * F[b, 5]
     t2 = kin[b, 5] * F[b, 3] + kin[b, 8] * F[b, 4] + kin[b, 11] * F[b, 5]
-    J = bp[b, 1:10]
-    h0 = J[0] * w0 + J[1] * w1 + J[2] * w2
-    h1 = J[3] * w0 + J[4] * w1 + J[5] * w2
-    h2 = J[6] * w0 + J[7] * w1 + J[8] * w2
+    # inertia and its inverse read in place (slices of bp would cost reference-count updates)
+    h0 = bp[b, 1] * w0 + bp[b, 2] * w1 + bp[b, 3] * w2
+    h1 = bp[b, 4] * w0 + bp[b, 5] * w1 + bp[b, 6] * w2
+    h2 = bp[b, 7] * w0 + bp[b, 8] * w1 + bp[b, 9] * w2
     # J w' = tau_b - w x (J w)
     r0 = t0 - (w1 * h2 - w2 * h1)
     r1 = t1 - (w2 * h0 - w0 * h2)
     r2 = t2 - (w0 * h1 - w1 * h0)
-    Ji = bp[b, 10:19]
-    ydot[o + 10] = Ji[0] * r0 + Ji[1] * r1 + Ji[2] * r2
-    ydot[o + 11] = Ji[3] * r0 + Ji[4] * r1 + Ji[5] * r2
-    ydot[o + 12] = Ji[6] * r0 + Ji[7] * r1 + Ji[8] * r2
+    ydot[o + 10] = bp[b, 10] * r0 + bp[b, 11] * r1 + bp[b, 12] * r2
+    ydot[o + 11] = bp[b, 13] * r0 + bp[b, 14] * r1 + bp[b, 15] * r2
+    ydot[o + 12] = bp[b, 16] * r0 + bp[b, 17] * r1 + bp[b, 18] * r2
 
 
 @njit(cache=False)

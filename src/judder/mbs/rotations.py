@@ -104,7 +104,8 @@ def frame_from_axes(z_axis, x_axis=None) -> np.ndarray:
 @njit(inline="always")
 def rotvec_from_matrix(R, out):
     """Rotation vector (axis * angle, |angle| <= pi) of a rotation matrix."""
-    _rotvec(R[0, 0], R[1, 1], R[2, 2], R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1], out)
+    out[0], out[1], out[2] = rotvec3(R[0, 0], R[1, 1], R[2, 2], R[2, 1] - R[1, 2], R[0, 2] - R[2, 0],
+                                     R[1, 0] - R[0, 1])
 
 
 @njit(inline="always")
@@ -112,11 +113,16 @@ def relative_rotvec(Mi, Mj, out):
     """Rotation vector of Mi^T Mj (both 3x3 row-major flat), without forming the product."""
     def e(r, c):
         return Mi[r] * Mj[c] + Mi[3 + r] * Mj[3 + c] + Mi[6 + r] * Mj[6 + c]
-    _rotvec(e(0, 0), e(1, 1), e(2, 2), e(2, 1) - e(1, 2), e(0, 2) - e(2, 0), e(1, 0) - e(0, 1), out)
+    out[0], out[1], out[2] = rotvec3(e(0, 0), e(1, 1), e(2, 2), e(2, 1) - e(1, 2), e(0, 2) - e(2, 0),
+                                     e(1, 0) - e(0, 1))
 
 
+# The scalar forms below (tuples in, tuples out) are what hot kernels call: in Numba an inlined
+# helper that takes or slices arrays keeps reference-count updates of them (atomic, some ns each).
 @njit(inline="always")
-def _rotvec(r00, r11, r22, vx, vy, vz, out):
+def rotvec3(r00, r11, r22, vx, vy, vz):
+    """Rotation vector of the rotation with diagonal r00, r11, r22 and skew part (vx, vy, vz) =
+    (r21 - r12, r02 - r20, r10 - r01)."""
     c = 0.5 * (r00 + r11 + r22 - 1.0)
     c = min(1.0, max(-1.0, c))
     s = 1.0 - c
@@ -125,10 +131,7 @@ def _rotvec(r00, r11, r22, vx, vy, vz, out):
         # th^2 = 2s + s^2/3 + 4 s^3/45, f = th / (2 sin th) = 1/2 + th^2/12 + 7 th^4/720 (error < 1e-9)
         t2 = s * (2.0 + s * (1.0 / 3.0 + s * 4.0 / 45.0))
         f = 0.5 + t2 * (1.0 / 12.0 + t2 * 7.0 / 720.0)
-        out[0] = f * vx
-        out[1] = f * vy
-        out[2] = f * vz
-        return
+        return f * vx, f * vy, f * vz
     th = math.acos(c)
     if th > math.pi - 1e-6:
         # near pi: axis from the symmetric part
@@ -136,42 +139,35 @@ def _rotvec(r00, r11, r22, vx, vy, vz, out):
     else:
         f = 0.5 * th / math.sin(th)
     if f > 0.0:
-        out[0] = f * vx
-        out[1] = f * vy
-        out[2] = f * vz
-    else:
-        d0 = math.sqrt(max(0.0, 0.5 * (r00 + 1.0)))
-        d1 = math.sqrt(max(0.0, 0.5 * (r11 + 1.0)))
-        d2 = math.sqrt(max(0.0, 0.5 * (r22 + 1.0)))
-        if vx < 0:
-            d0 = -d0
-        if vy < 0:
-            d1 = -d1
-        if vz < 0:
-            d2 = -d2
-        out[0] = th * d0
-        out[1] = th * d1
-        out[2] = th * d2
+        return f * vx, f * vy, f * vz
+    d0 = math.sqrt(max(0.0, 0.5 * (r00 + 1.0)))
+    d1 = math.sqrt(max(0.0, 0.5 * (r11 + 1.0)))
+    d2 = math.sqrt(max(0.0, 0.5 * (r22 + 1.0)))
+    if vx < 0:
+        d0 = -d0
+    if vy < 0:
+        d1 = -d1
+    if vz < 0:
+        d2 = -d2
+    return th * d0, th * d1, th * d2
 
 
 @njit(inline="always")
-def _jr_inv_mul(th0, th1, th2, v, sign, out):
-    """out = (I + sign/2 [th]x + c [th]x^2) v, c = 1/t^2 - (1 + cos t)/(2 t sin t) (series below 0.1 rad)."""
+def jr_inv_mul3(th0, th1, th2, v0, v1, v2, sign):
+    """(I + sign/2 [th]x + c [th]x^2) v, c = 1/t^2 - (1 + cos t)/(2 t sin t) (series below 0.1 rad)."""
     t2 = th0 * th0 + th1 * th1 + th2 * th2
     if t2 < 1e-2:  # series to t^4: relative error below 1e-10 for |theta| < 0.1 rad
         c = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 / 30240.0)
     else:
         t = math.sqrt(t2)
         c = (1.0 - 0.5 * t * math.sin(t) / (1.0 - math.cos(t))) / t2
-    a0 = th1 * v[2] - th2 * v[1]      # th x v
-    a1 = th2 * v[0] - th0 * v[2]
-    a2 = th0 * v[1] - th1 * v[0]
+    a0 = th1 * v2 - th2 * v1      # th x v
+    a1 = th2 * v0 - th0 * v2
+    a2 = th0 * v1 - th1 * v0
     b0 = th1 * a2 - th2 * a1          # th x (th x v)
     b1 = th2 * a0 - th0 * a2
     b2 = th0 * a1 - th1 * a0
-    out[0] = v[0] + 0.5 * sign * a0 + c * b0
-    out[1] = v[1] + 0.5 * sign * a1 + c * b1
-    out[2] = v[2] + 0.5 * sign * a2 + c * b2
+    return v0 + 0.5 * sign * a0 + c * b0, v1 + 0.5 * sign * a1 + c * b1, v2 + 0.5 * sign * a2 + c * b2
 
 
 @njit(inline="always")
@@ -182,10 +178,10 @@ def jr_inv_T_apply(th0, th1, th2, m, out):
     body-fixed virtual rotation; using dV/dtheta directly would not conserve energy at finite angles.
     J_r^{-1} = I + 1/2 [th]x + c [th]x^2, so J_r^{-T} = I - 1/2 [th]x + c [th]x^2.
     """
-    _jr_inv_mul(th0, th1, th2, m, -1.0, out)
+    out[0], out[1], out[2] = jr_inv_mul3(th0, th1, th2, m[0], m[1], m[2], -1.0)
 
 
 @njit(inline="always")
 def jr_inv_apply(th0, th1, th2, w, out):
     """out = J_r(theta)^{-1} w: rate of the rotation vector from the body-fixed relative angular velocity."""
-    _jr_inv_mul(th0, th1, th2, w, 1.0, out)
+    out[0], out[1], out[2] = jr_inv_mul3(th0, th1, th2, w[0], w[1], w[2], 1.0)
