@@ -127,7 +127,7 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
 def jacobian_cost(M, cptr, JG):
     """Cost of one full ``jacobian`` in right-hand sides: its colours, or for the grouped one its
     body and element evaluations over those of one right-hand side."""
-    ipS, rngS, gptr, gbptr = JG[0], JG[2], JG[3], JG[5]
+    rngS, gptr, gbptr = JG[2], JG[3], JG[5]
     if gptr.shape[0] <= 1:
         return float(cptr.shape[0] - 1)
     c = 0.0

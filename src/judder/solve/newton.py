@@ -137,15 +137,14 @@ def block_lu_solve(S, piv, order, latp, lati, b):
         b0 = 6 * k
         for c in range(5, -1, -1):
             col = b0 + c
-            row = S[col]
             acc = b[col]
             for j in range(col + 1, b0 + 6):
-                acc -= row[j] * b[j]
+                acc -= S[col, j] * b[j]
             for q in range(latp[k], latp[k + 1]):
                 o = 6 * lati[q]
                 for j in range(o, o + 6):
-                    acc -= row[j] * b[j]
-            b[col] = acc / row[col]
+                    acc -= S[col, j] * b[j]
+            b[col] = acc / S[col, col]
 
 
 @njit(cache=True)
@@ -268,11 +267,10 @@ def schur_solve(r, nb, NW):
         for k in range(6):
             i = 6 * bi + k
             acc = r[13 * bi + 7 + k]
-            row = GVP[i]
             for q in range(adjp[bi], adjp[bi + 1]):
                 o = 7 * adji[q]
                 for j in range(o, o + 7):
-                    acc -= row[j] * a[j]
+                    acc -= GVP[i, j] * a[j]
             rt[i] = acc
     mmax = Zi.shape[1]
     bz = np.empty(mmax)
@@ -281,9 +279,11 @@ def schur_solve(r, nb, NW):
         m = zblk[e, 1]
         for i in range(m):
             acc = r[z0 + i]
-            for c in range(14):
-                if lp[e, c] >= 0:
-                    acc -= GZP[e, i, c] * a[lp[e, c]]
+            for side in range(2):      # the pose columns of a body are consecutive (lp)
+                p0 = lp[e, 7 * side]
+                if p0 >= 0:
+                    for c in range(7 * side, 7 * side + 7):
+                        acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
             bz[i] = acc
         for q in range(12):
             if lv[e, q] >= 0:
@@ -310,12 +310,16 @@ def schur_solve(r, nb, NW):
         m = zblk[e, 1]
         for i in range(m):
             acc = r[z0 + i]
-            for c in range(14):
-                if lp[e, c] >= 0:
-                    acc -= GZP[e, i, c] * a[lp[e, c]]
-            for c in range(12):
-                if lv[e, c] >= 0:
-                    acc -= GZV[e, i, c] * rt[lv[e, c]]
+            for side in range(2):
+                p0 = lp[e, 7 * side]
+                if p0 >= 0:
+                    for c in range(7 * side, 7 * side + 7):
+                        acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
+            for side in range(2):      # and so are its velocity columns (lv)
+                v0 = lv[e, 6 * side]
+                if v0 >= 0:
+                    for c in range(6 * side, 6 * side + 6):
+                        acc -= GZV[e, i, c] * rt[v0 + c - 6 * side]
             bz[i] = acc
         for i in range(m):
             acc = 0.0
