@@ -16,9 +16,12 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import typer
+
+if TYPE_CHECKING:   # typer is imported by ``register`` only: the warm start below does not need it
+    import typer
 
 
 def core_model(n_bodies: int = 12, n_bushings: int = 40, family: str = "auto"):
@@ -367,6 +370,8 @@ def _start_time() -> float:
 
 
 def register(app: typer.Typer) -> None:
+    import typer
+
     from judder.cli import emit
     bench = typer.Typer(help="Speed benchmarks (figures printed; nothing asserted).", no_args_is_help=True)
     app.add_typer(bench, name="bench")

@@ -9,14 +9,22 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
-
-import pint
+from typing import TYPE_CHECKING, Any
 
 from judder.errors import ModelError
 
+if TYPE_CHECKING:
+    import pint
 
-def _registry() -> pint.UnitRegistry:
+# pint (0.18 s to import, with the dask it pulls in) is imported on the first quantity with units:
+# a model written in plain SI numbers, the benchmarks and a study worker's loop never need it.
+# ``ureg`` and ``Q_`` stay importable from here (module __getattr__).
+
+
+@functools.lru_cache(maxsize=None)
+def registry() -> pint.UnitRegistry:
+    """The unit registry, made on first use."""
+    import pint
     # pint's parsed definitions cached on disk (keyed by their content): 0.06 s instead of 0.3 s to
     # start every process (a study worker, a CLI call); without a writable cache, parse as usual
     try:
@@ -25,8 +33,12 @@ def _registry() -> pint.UnitRegistry:
         return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 
-ureg = _registry()
-Q_ = ureg.Quantity
+def __getattr__(name: str):
+    if name == "ureg":
+        return registry()
+    if name == "Q_":
+        return registry().Quantity
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 # Expected dimension name -> SI unit used inside judder.
 SI_UNITS: dict[str, str] = {
@@ -56,7 +68,7 @@ SI_UNITS: dict[str, str] = {
 
 @functools.lru_cache(maxsize=None)
 def _si(dimension: str) -> pint.Unit:
-    return ureg.Unit(SI_UNITS[dimension])
+    return registry().Unit(SI_UNITS[dimension])
 
 
 def _dim_text(q: pint.Quantity) -> str:
@@ -66,10 +78,12 @@ def _dim_text(q: pint.Quantity) -> str:
 
 def parse_quantity(value: Any, *, field: str | None = None, file: str | None = None) -> pint.Quantity:
     """Parse a number or a string with units into a pint quantity."""
+    import pint
+    ureg = registry()
     if isinstance(value, bool):
         raise ModelError(f"expected a number or a quantity with units, got {value!r}", file=file, field=field)
     if isinstance(value, (int, float)):
-        return Q_(float(value), "dimensionless")
+        return ureg.Quantity(float(value), "dimensionless")
     if isinstance(value, pint.Quantity):
         return value
     if isinstance(value, str):
@@ -78,7 +92,7 @@ def parse_quantity(value: Any, *, field: str | None = None, file: str | None = N
         except Exception as exc:  # pint raises several unrelated types
             raise ModelError(f"cannot read quantity {value!r}: {exc}", file=file, field=field) from None
         if not isinstance(q, pint.Quantity):
-            q = Q_(float(q), "dimensionless")
+            q = ureg.Quantity(float(q), "dimensionless")
         return q
     raise ModelError(f"expected a number or a quantity with units, got {type(value).__name__}",
                      file=file, field=field)
@@ -96,6 +110,8 @@ def to_si(value: Any, dimension: str, *, field: str | None = None, file: str | N
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         x = float(value)
     else:
+        import pint
+        ureg = registry()
         q = parse_quantity(value, field=field, file=file)
         target = _si(dimension)
         if q.dimensionless and q.units == ureg.dimensionless:
