@@ -190,18 +190,19 @@ def partial_refresh_map(cm: CompiledModel, adj: list[set[int]]) -> tuple:
         return z, z[:0], z, z[:0]
     with_states = [e for e in cm.elements if e.states.stop > e.states.start]
     egroup = {e.name: nb + k for k, e in enumerate(with_states)}
-    groups, bodies = [], []
-    for i in range(cm.n):
-        if i < 13 * nb:
-            own, extra = {i // 13}, set()
-        else:
-            e = next(x for x in with_states if x.states.start <= i < x.states.stop)
-            own, extra = {b for b in e.bodies if b < nb}, {egroup[e.name]}
+
+    def around(own, extra):
         B = set().union(own, *(adj[b] for b in own))
         g = set(B) | extra | {egroup[e.name] for e in with_states if any(b in B for b in e.bodies)}
-        groups.append(sorted(g))
-        bodies.append(sorted(set().union(B, *(adj[b] for b in B))))
-    return (*_csr(groups), *_csr(bodies))
+        return sorted(g), sorted(set().union(B, *(adj[b] for b in B)))
+    # the same for every state of one body or one element: made once each (a model's set-up time)
+    per_state: list = [None] * cm.n
+    for b in range(nb):
+        per_state[13 * b:13 * b + 13] = [around({b}, set())] * 13
+    for e in with_states:
+        per_state[e.states] = [around({b for b in e.bodies if b < nb}, {egroup[e.name]})] * (e.states.stop
+                                                                                            - e.states.start)
+    return (*_csr([p[0] for p in per_state]), *_csr([p[1] for p in per_state]))
 
 
 def row_scale(cm: CompiledModel) -> np.ndarray:
