@@ -110,27 +110,38 @@ def pack(spec: DamperSpec, ctx) -> Packed:
 
 @njit(inline="always")
 def curve_eval(tab, o, n, pchip, se, sc, v):
-    """Scaled force and its slope at velocity v from the table at tab[o:o + 3n]."""
-    x = tab[o:o + n]
-    y = tab[o + n:o + 2 * n]
-    d = tab[o + 2 * n:o + 3 * n]
-    if v <= x[0]:
-        fv, df = y[0] + d[0] * (v - x[0]), d[0]
-    elif v >= x[n - 1]:
-        fv, df = y[n - 1] + d[n - 1] * (v - x[n - 1]), d[n - 1]
+    """Scaled force and its slope at velocity v from the table at tab[o:o + 3n] (knots x, forces y,
+    slopes d), read in place: this runs several times a mount iteration, where slices of tab and
+    ``np.searchsorted`` cost more than the interpolation."""
+    oy = o + n
+    od = o + 2 * n
+    if v <= tab[o]:
+        fv, df = tab[oy] + tab[od] * (v - tab[o]), tab[od]
+    elif v >= tab[o + n - 1]:
+        fv, df = tab[oy + n - 1] + tab[od + n - 1] * (v - tab[o + n - 1]), tab[od + n - 1]
     else:
-        k = np.searchsorted(x, v) - 1
-        h = x[k + 1] - x[k]
+        # k = searchsorted(x, v) - 1, the last knot below v: bisection keeping x[k] < v <= x[hi]
+        k, hi = 0, n - 1
+        while hi - k > 1:
+            mid = (k + hi) // 2
+            if tab[o + mid] < v:
+                k = mid
+            else:
+                hi = mid
+        x0, x1 = tab[o + k], tab[o + k + 1]
+        y0, y1 = tab[oy + k], tab[oy + k + 1]
+        h = x1 - x0
         if pchip == 0:
-            df = (y[k + 1] - y[k]) / h
-            fv = y[k] + df * (v - x[k])
+            df = (y1 - y0) / h
+            fv = y0 + df * (v - x0)
         else:
-            s = (v - x[k]) / h
+            d0, d1 = tab[od + k], tab[od + k + 1]
+            s = (v - x0) / h
             s2, s3 = s * s, s * s * s
-            fv = ((2 * s3 - 3 * s2 + 1) * y[k] + (s3 - 2 * s2 + s) * h * d[k]
-                  + (-2 * s3 + 3 * s2) * y[k + 1] + (s3 - s2) * h * d[k + 1])
-            df = ((6 * s2 - 6 * s) * (y[k] - y[k + 1]) / h + (3 * s2 - 4 * s + 1) * d[k]
-                  + (3 * s2 - 2 * s) * d[k + 1])
+            fv = ((2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * d0
+                  + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * d1)
+            df = ((6 * s2 - 6 * s) * (y0 - y1) / h + (3 * s2 - 4 * s + 1) * d0
+                  + (3 * s2 - 2 * s) * d1)
     g = se if v > 0.0 else sc
     return g * fv, g * df
 
@@ -186,14 +197,15 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         f = fp[e]
         o, n, pc, mounted = ip[e, N_COMMON], ip[e, N_COMMON + 1], ip[e, N_COMMON + 2], ip[e, N_COMMON + 3]
         n0, n1, n2, L, Ld = line(kin, bi, bj, f[0:3], f[3:6], w, ai, aj)
+        se, sc = fp[e, 6], fp[e, 7]
         s = 0.0
         vd = Ld
         if mounted == 1:
             k = ip[e, IP_STATE]
             s = y[k]
-            vd = series_velocity(tab, o, n, pc, f[6], f[7], f[8], f[9], s, Ld)
+            vd = series_velocity(tab, o, n, pc, se, sc, fp[e, 8], fp[e, 9], s, Ld)
             ydot[k] = Ld - vd
-        ft, _ = curve_eval(tab, o, n, pc, f[6], f[7], vd)   # tension positive
+        ft, _ = curve_eval(tab, o, n, pc, se, sc, vd)   # tension positive
         add_force(F, bj, -ft * n0, -ft * n1, -ft * n2, aj[0], aj[1], aj[2])
         add_force(F, bi, ft * n0, ft * n1, ft * n2, ai[0], ai[1], ai[2])
         q = ip[e, IP_OUT]
