@@ -15,9 +15,9 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from judder.elements._geom import add_force, add_torque, body_frame, body_point
+from judder.elements._geom import add_force, add_torque
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Packed
-from judder.elements.bushing import frame_fp
+from judder.elements.bushing import frame, frame_fp, lever
 from judder.model.quantity import Damping, RotDamping, RotStiffness, Stiffness
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -67,27 +67,27 @@ def pack(spec: JointSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
+    # frames in arrays (the axis pairs index their columns); points, fp and kin read in place:
+    # slices cost reference-count updates
     Mi = np.empty(9)
     Mj = np.empty(9)
-    pi = np.empty(3)
-    pj = np.empty(3)
-    vi = np.empty(3)
-    vj = np.empty(3)
-    ai = np.empty(3)
-    aj = np.empty(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]
-        f = fp[e]
-        body_point(kin, bi, f[0:3], pi, vi, ai)
-        body_point(kin, bj, f[3:6], pj, vj, aj)
-        body_frame(kin, bi, f[6:15], Mi)
-        body_frame(kin, bj, f[15:24], Mj)
-        d0, d1, d2 = pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]
+        ai0, ai1, ai2 = lever(kin, bi, fp[e, 0], fp[e, 1], fp[e, 2])
+        aj0, aj1, aj2 = lever(kin, bj, fp[e, 3], fp[e, 4], fp[e, 5])
+        mi = frame(kin, bi, fp, e, 6)
+        mj = frame(kin, bj, fp, e, 15)
+        for k in range(9):
+            Mi[k] = mi[k]
+            Mj[k] = mj[k]
         wi0, wi1, wi2 = kin[bi, 15], kin[bi, 16], kin[bi, 17]
-        e0 = vj[0] - vi[0] - (wi1 * d2 - wi2 * d1)
-        e1 = vj[1] - vi[1] - (wi2 * d0 - wi0 * d2)
-        e2 = vj[2] - vi[2] - (wi0 * d1 - wi1 * d0)
+        wj0, wj1, wj2 = kin[bj, 15], kin[bj, 16], kin[bj, 17]
+        pj0, pj1, pj2 = kin[bj, 0] + aj0, kin[bj, 1] + aj1, kin[bj, 2] + aj2
+        d0, d1, d2 = pj0 - (kin[bi, 0] + ai0), pj1 - (kin[bi, 1] + ai1), pj2 - (kin[bi, 2] + ai2)
+        e0 = (kin[bj, 12] + wj1 * aj2 - wj2 * aj1) - (kin[bi, 12] + wi1 * ai2 - wi2 * ai1) - (wi1 * d2 - wi2 * d1)
+        e1 = (kin[bj, 13] + wj2 * aj0 - wj0 * aj2) - (kin[bi, 13] + wi2 * ai0 - wi0 * ai2) - (wi2 * d0 - wi0 * d2)
+        e2 = (kin[bj, 14] + wj0 * aj1 - wj1 * aj0) - (kin[bi, 14] + wi0 * ai1 - wi1 * ai0) - (wi0 * d1 - wi1 * d0)
         f0 = 0.0
         f1 = 0.0
         f2 = 0.0
@@ -95,19 +95,19 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         for k in range(3):  # translational part: g_k = k_k dx_k + c_k dx_k'
             xk = Mi[k] * d0 + Mi[3 + k] * d1 + Mi[6 + k] * d2
             xdk = Mi[k] * e0 + Mi[3 + k] * e1 + Mi[6 + k] * e2
-            gk = f[24 + k] * xk + f[27 + k] * xdk
+            gk = fp[e, 24 + k] * xk + fp[e, 27 + k] * xdk
             eout[o + k] = -gk
             f0 += Mi[3 * 0 + k] * gk
             f1 += Mi[3 * 1 + k] * gk
             f2 += Mi[3 * 2 + k] * gk
-        add_force(F, bj, -f0, -f1, -f2, aj[0], aj[1], aj[2])
-        add_force(F, bi, f0, f1, f2, pj[0] - kin[bi, 0], pj[1] - kin[bi, 1], pj[2] - kin[bi, 2])
-        kr = f[30]
-        cr = f[31]
+        add_force(F, bj, -f0, -f1, -f2, aj0, aj1, aj2)
+        add_force(F, bi, f0, f1, f2, pj0 - kin[bi, 0], pj1 - kin[bi, 1], pj2 - kin[bi, 2])
+        kr = fp[e, 30]
+        cr = fp[e, 31]
         npair = ip[e, N_COMMON]
-        dw0 = kin[bj, 15] - wi0
-        dw1 = kin[bj, 16] - wi1
-        dw2 = kin[bj, 17] - wi2
+        dw0 = wj0 - wi0
+        dw1 = wj1 - wi1
+        dw2 = wj2 - wi2
         for m in range(3):
             eout[o + 3 + m] = 0.0
         for m in range(npair):
