@@ -190,7 +190,7 @@ def schur_factor(J, beta, nb, NW):
     mmax = Zi.shape[1]
     Gz = np.empty((mmax, mmax))
     GVZ = np.empty((12, mmax))
-    Y = np.empty((mmax, 12))
+    Yz = NW[23]
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
@@ -213,7 +213,8 @@ def schur_factor(J, beta, nb, NW):
                 for l in range(m):
                     acc += GVZ[r, l] * Zi[e, l, c]
                 We[e, r, c] = acc
-        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies)
+        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies); kept for the solve
+        Y = Yz[e]
         for i in range(m):
             for c in range(12):
                 side = c // 6
@@ -249,8 +250,8 @@ def schur_factor(J, beta, nb, NW):
 @njit(cache=True)
 def schur_solve(r, nb, NW):
     """Solve G d = r in place with the factors of ``schur_factor``."""
-    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
-                                                           NW[7], NW[8], NW[9], NW[10], NW[11])
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
+                                                      NW[7], NW[8], NW[9], NW[11])
     adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
     nP = 7 * nb
     nV = 6 * nb
@@ -274,6 +275,7 @@ def schur_solve(r, nb, NW):
             rt[i] = acc
     mmax = Zi.shape[1]
     bz = np.empty(mmax)
+    Yz, BZ = NW[23], NW[24]
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
@@ -285,6 +287,7 @@ def schur_solve(r, nb, NW):
                     for c in range(7 * side, 7 * side + 7):
                         acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
             bz[i] = acc
+            BZ[e, i] = acc
         for q in range(12):
             if lv[e, q] >= 0:
                 acc = 0.0
@@ -308,18 +311,15 @@ def schur_solve(r, nb, NW):
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
+        # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
+        # Y v (Y = G_ZV - G_ZP T from the factorisation; 12 products a row instead of 26)
         for i in range(m):
-            acc = r[z0 + i]
-            for side in range(2):
-                p0 = lp[e, 7 * side]
-                if p0 >= 0:
-                    for c in range(7 * side, 7 * side + 7):
-                        acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
-            for side in range(2):      # and so are its velocity columns (lv)
+            acc = BZ[e, i]
+            for side in range(2):      # the velocity columns of a body are consecutive (lv)
                 v0 = lv[e, 6 * side]
                 if v0 >= 0:
                     for c in range(6 * side, 6 * side + 6):
-                        acc -= GZV[e, i, c] * rt[v0 + c - 6 * side]
+                        acc -= Yz[e, i, c] * rt[v0 + c - 6 * side]
             bz[i] = acc
         for i in range(m):
             acc = 0.0

@@ -170,7 +170,8 @@ def newton_workspace(cm: CompiledModel) -> tuple:
             np.zeros((nV, nV)), np.zeros(nV, dtype=np.int64), np.zeros((max(nblk, 1), mmax, mmax)),
             np.zeros((max(nblk, 1), mmax, 14)), np.zeros((max(nblk, 1), mmax, 12)),
             np.zeros((max(nblk, 1), 12, mmax)), adjp, adji, np.asarray(order, dtype=np.int64), latp, lati,
-            row_scale(cm), np.zeros((max(nb, 1), 4)), *partial_refresh_map(cm, adj))
+            row_scale(cm), np.zeros((max(nb, 1), 4)), *partial_refresh_map(cm, adj),
+            np.zeros((max(nblk, 1), mmax, 12)), np.zeros((max(nblk, 1), mmax)))
 
 
 def _csr(lists) -> tuple[np.ndarray, np.ndarray]:
