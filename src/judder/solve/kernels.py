@@ -124,22 +124,6 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
 
 
 @njit(cache=True)
-def jacobian_cost(M, cptr, JG):
-    """Cost of one full ``jacobian`` in right-hand sides: its colours, or for the grouped one its
-    body and element evaluations over those of one right-hand side."""
-    rngS, gptr, gbptr = JG[2], JG[3], JG[5]
-    if gptr.shape[0] <= 1:
-        return float(cptr.shape[0] - 1)
-    c = 0.0
-    for g in range(gptr.shape[0] - 1):
-        rows = 0
-        for f in range(rngS.shape[1]):
-            rows += rngS[g, f, 1] - rngS[g, f, 0]
-        c += (1 + gptr[g + 1] - gptr[g]) * (gbptr[g + 1] - gbptr[g] + rows)
-    return c / (M[0] + M[3].shape[0])
-
-
-@njit(cache=True)
 def jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, JG, J):
     """The grouped Jacobian when the model provides groups, else the coloured one. Returns the
     number of right-hand-side evaluations it took."""
@@ -276,8 +260,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     ``order`` = 1) from (t0, y0), sampling the sensors at each ``t_out``.
 
     Newton: simplified, matrix G = I - beta J factorised once and reused; the Jacobian is refreshed
-    when Newton contracts slowly or fails, then the step is halved (at most iopt[1] times), and
-    after the iterations beyond two a step have added up to the cost of a Jacobian.
+    when Newton contracts slowly or fails, then the step is halved (at most iopt[1] times).
     ``sc``: absolute scale of each state for the Newton test (|delta_i| <= sc_i + rtol |y_i|).
     ``iopt``: max Newton iterations, max halvings, Jacobian max age (steps).
     ``fopt``: rtol.
@@ -305,15 +288,6 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     ydot = np.empty(n)
     t = t0
     jac_age = int(hist[4])      # kept across calls: a controller splits the run into short calls
-    # Newton iterations beyond two a step since the Jacobian (two is the least the stopping test
-    # takes). Once their right-hand sides add up to the cost of a Jacobian, and they come more than
-    # one in four steps, it is renewed: a stale one in a transient (bushings settling, hysteresis
-    # states saturating) takes 3-4 iterations a step where a fresh one takes 2, while a few slow
-    # steps at contact or friction switches (the car) are not made faster by one. Both costs are
-    # counted low (an iteration's solve, a group's overhead), by about the same factor on the bench
-    # model (19 us an iteration ~ 4 rhs; 0.85 ms a Jacobian and factorisation ~ 190 rhs, counted 50).
-    slow = hist[5]
-    jcost = jacobian_cost(M, cptr, JG)
     if hist[1] == 0.0:
         f_eval(t, yn, M, W, du, f)
         stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
@@ -322,7 +296,6 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
         hist[1] = 1.0
         hist[2] = -1.0
         jac_age = 0
-        slow = 0.0
     beta_f = hist[2]
     hcur = hist[3] if hist[3] > 0.0 else h
     eta = 1.0
@@ -402,8 +375,6 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                     err_prev = err
                 if conv:
                     ok = True
-                    if it >= 2:
-                        slow += it - 1
                     if it >= 4 and it < 6 and partial_ok(iw, y, nb, qJ, RB):
                         # slow near one body (a contact or friction switch): renew the columns
                         # around it now, cheaply, rather than the whole Jacobian later
@@ -431,7 +402,6 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                     record_quaternions(yn, nb, qJ)
                     stats[2] += 1
                     jac_age = 0
-                    slow = 0.0
                     fresh = True
                     beta_f = -1.0
                     continue
@@ -464,13 +434,12 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
             jac_age += 1
             if hcur < h:
                 hcur = min(h, 2.0 * hcur)
-            if jac_age >= jac_age_max or (slow >= jcost and 4.0 * slow > jac_age):
+            if jac_age >= jac_age_max:
                 f_eval(t, yn, M, W, du, f)
                 stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                 record_quaternions(yn, nb, qJ)
                 stats[2] += 1
                 jac_age = 0
-                slow = 0.0
                 beta_f = -1.0
         t = tt
         sensors_eval(t, yn, M, W, du, ydot, chi, chf, out[k])
@@ -483,7 +452,6 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     hist[2] = beta_f
     hist[3] = hcur
     hist[4] = jac_age
-    hist[5] = slow
     return t
 
 

@@ -257,7 +257,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     Y = np.zeros((len(ts) if store_states else 1, n))
     yn = y_start.copy()
     ynm1 = y_start.copy()
-    hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])   # h_{n-1}, have J, beta of G, h, J age, slow iterations
+    hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0])   # h_{n-1}, have J, beta of G, h, J age
     J = np.empty((n, n))
     NW = newton_workspace(cm)
     stats = np.zeros(10, dtype=np.int64)
