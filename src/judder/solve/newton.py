@@ -137,15 +137,14 @@ def block_lu_solve(S, piv, order, latp, lati, b):
         b0 = 6 * k
         for c in range(5, -1, -1):
             col = b0 + c
-            row = S[col]
             acc = b[col]
             for j in range(col + 1, b0 + 6):
-                acc -= row[j] * b[j]
+                acc -= S[col, j] * b[j]
             for q in range(latp[k], latp[k + 1]):
                 o = 6 * lati[q]
                 for j in range(o, o + 6):
-                    acc -= row[j] * b[j]
-            b[col] = acc / row[col]
+                    acc -= S[col, j] * b[j]
+            b[col] = acc / S[col, col]
 
 
 @njit(cache=True)
@@ -191,7 +190,7 @@ def schur_factor(J, beta, nb, NW):
     mmax = Zi.shape[1]
     Gz = np.empty((mmax, mmax))
     GVZ = np.empty((12, mmax))
-    Y = np.empty((mmax, 12))
+    Yz = NW[23]
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
@@ -214,7 +213,8 @@ def schur_factor(J, beta, nb, NW):
                 for l in range(m):
                     acc += GVZ[r, l] * Zi[e, l, c]
                 We[e, r, c] = acc
-        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies)
+        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies); kept for the solve
+        Y = Yz[e]
         for i in range(m):
             for c in range(12):
                 side = c // 6
@@ -250,8 +250,8 @@ def schur_factor(J, beta, nb, NW):
 @njit(cache=True)
 def schur_solve(r, nb, NW):
     """Solve G d = r in place with the factors of ``schur_factor``."""
-    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
-                                                           NW[7], NW[8], NW[9], NW[10], NW[11])
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
+                                                      NW[7], NW[8], NW[9], NW[11])
     adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
     nP = 7 * nb
     nV = 6 * nb
@@ -268,23 +268,26 @@ def schur_solve(r, nb, NW):
         for k in range(6):
             i = 6 * bi + k
             acc = r[13 * bi + 7 + k]
-            row = GVP[i]
             for q in range(adjp[bi], adjp[bi + 1]):
                 o = 7 * adji[q]
                 for j in range(o, o + 7):
-                    acc -= row[j] * a[j]
+                    acc -= GVP[i, j] * a[j]
             rt[i] = acc
     mmax = Zi.shape[1]
     bz = np.empty(mmax)
+    Yz, BZ = NW[23], NW[24]
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
         for i in range(m):
             acc = r[z0 + i]
-            for c in range(14):
-                if lp[e, c] >= 0:
-                    acc -= GZP[e, i, c] * a[lp[e, c]]
+            for side in range(2):      # the pose columns of a body are consecutive (lp)
+                p0 = lp[e, 7 * side]
+                if p0 >= 0:
+                    for c in range(7 * side, 7 * side + 7):
+                        acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
             bz[i] = acc
+            BZ[e, i] = acc
         for q in range(12):
             if lv[e, q] >= 0:
                 acc = 0.0
@@ -308,14 +311,15 @@ def schur_solve(r, nb, NW):
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
+        # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
+        # Y v (Y = G_ZV - G_ZP T from the factorisation; 12 products a row instead of 26)
         for i in range(m):
-            acc = r[z0 + i]
-            for c in range(14):
-                if lp[e, c] >= 0:
-                    acc -= GZP[e, i, c] * a[lp[e, c]]
-            for c in range(12):
-                if lv[e, c] >= 0:
-                    acc -= GZV[e, i, c] * rt[lv[e, c]]
+            acc = BZ[e, i]
+            for side in range(2):      # the velocity columns of a body are consecutive (lv)
+                v0 = lv[e, 6 * side]
+                if v0 >= 0:
+                    for c in range(6 * side, 6 * side + 6):
+                        acc -= Yz[e, i, c] * rt[v0 + c - 6 * side]
             bz[i] = acc
         for i in range(m):
             acc = 0.0
