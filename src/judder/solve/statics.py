@@ -122,6 +122,15 @@ def equilibrium(cm: CompiledModel, y0: np.ndarray | None = None, t: float = 0.0,
     if relax and not keep_velocity and nb:
         y_ref, n_relax = _relax(cm, y_ref, t, tol, W)
     y, rf, rt, it = _gauss_newton(cm, y_ref, t, keep_velocity, free_states, tol, max_iter, W)
+    if relax and not keep_velocity and nb and rf > tol:
+        # Gauss-Newton stalled (no descent: a kink of a contact or friction law nearby): relax on from
+        # its best pose at the large steps, then polish again
+        y_ref, n2 = _relax(cm, y, t, tol, W, schedule=(0.3, 1.0))
+        n_relax += n2
+        y2, rf2, rt2, it2 = _gauss_newton(cm, y_ref, t, keep_velocity, free_states, tol, max_iter, W)
+        if rf2 < rf:
+            y, rf, rt = y2, rf2, rt2
+        it += it2
     if not np.all(np.isfinite(y)):
         raise SimulationError("static equilibrium diverged to a non-finite pose")
     return StaticResult(y=y, residual_force=rf, residual_torque=rt, iterations=it + n_relax, success=rf <= tol,
@@ -147,25 +156,45 @@ def _at_rest(cm, y):
     return y
 
 
-def _relax(cm: CompiledModel, y: np.ndarray, t: float, tol: float, W) -> tuple[np.ndarray, int]:
+_RELAX_STEPS = (1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0)
+
+
+def _relax(cm: CompiledModel, y: np.ndarray, t: float, tol: float, W, schedule=_RELAX_STEPS,
+           extra: int = 4) -> tuple[np.ndarray, int]:
+    """Stages of 5 implicit-Euler steps of growing size. A stage that fails (a step too large for a
+    contact or friction switch) is repeated at the last size that worked; up to ``extra`` stages
+    beyond the schedule go on at the largest working size while they halve the residual."""
     from judder.errors import SimulationError as _SE
     from judder.solve.simulate import simulate
     best, best_r, steps = y, body_residual(cm, t, y, W)[0], 0
-    tt = t
-    for h in (1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0):
+    tt, h_ok = t, None
+    plan = list(schedule)
+    k = 0
+    while k < len(plan):
+        h = plan[k]
+        k += 1
         try:
             r = simulate(cm, t0=tt, t_end=tt + 5 * h, step=h, output_rate=1.0 / h, method="bdf1", y0=y,
                          progress=False)
         except _SE:
-            break           # keep the best pose so far; Gauss-Newton goes on from there
+            if h_ok is None or h == h_ok or extra <= 0:
+                break       # keep the best pose so far; Gauss-Newton goes on from there
+            plan[k:k] = [h_ok]
+            extra -= 1
+            continue
         y = np.asarray(r.metadata["final_state"])
         tt += 5 * h
         steps += r.metadata["stats"]["steps"]
+        h_ok = h
         rf = body_residual(cm, t, _at_rest(cm, y), W)[0]
+        improved = rf < 0.5 * best_r
         if rf < best_r:
             best, best_r = _at_rest(cm, y), rf
         if rf <= tol:
             break
+        if k == len(plan) and improved and extra > 0:
+            plan.append(h)
+            extra -= 1
     return best, steps
 
 
