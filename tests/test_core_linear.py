@@ -96,3 +96,24 @@ def test_divergence_names_time_and_element():
         simulate(cm, t_end=1.0, step=1e-2, output_rate=100)
     assert 0.29 <= ei.value.time <= 0.31
     assert ei.value.element == "push"
+
+
+def test_statics_holds_the_inputs_at_their_start_values():
+    """The relaxation integrates in time; a road step later in the input's signal (here the shipped
+    quarter car's 10 mm step moved to 2 ms) must not reach the equilibrium at t = 0: the tyre free
+    length puts the wheel centre at 0.30 m loaded on a road at height 0. Checked on the relaxation
+    alone (no Gauss-Newton polish, which works at t = 0 and would hide it)."""
+    from judder.model.examples import example_path
+    from judder.model.load import load_model
+
+    cm = compile_model(load_model(example_path("quarter_car"), {"inputs.road.signal.time": "2 ms"}))
+    st = equilibrium(cm, max_iter=0)
+    wheel = cm.body_names.index("wheel")
+    assert abs(st.y[13 * wheel + 2] - 0.30) < 1e-4
+    # with the step leaking in, the relaxation only moves away and keeps its start (1e-4 N left)
+    assert st.residual_force < 1e-5                              # 3.2e-6 N measured
+    assert equilibrium(cm).success
+    # the input's own signal is left as it was: the step still comes
+    u = np.empty(1)
+    cm.code.eval_inputs(1.0, cm.M[7], cm.M[8], cm.M[9], u)
+    assert u[0] == pytest.approx(0.01)

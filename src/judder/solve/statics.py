@@ -94,9 +94,12 @@ def equilibrium(cm: CompiledModel, y0: np.ndarray | None = None, t: float = 0.0,
 
     ``tol_force`` [N]: success when the largest force left on a body is below it (or below 1e-9 of
     the heaviest body's weight). With ``keep_velocity`` the bodies' velocities are kept (a steady
-    state, pose only); otherwise velocities are set to zero. ``du`` offsets the model inputs from
-    their values at ``t`` (a rig's road heights, a steering angle), held constant.
+    state, pose only); otherwise velocities are set to zero. The inputs keep their values at ``t``
+    (the relaxation integrates in time, but a road step or a sweep later in the signal does not
+    reach it); ``du`` offsets them (a rig's road heights, a steering angle), held constant.
     """
+    if du is None and len(cm.input_names) and relax and not keep_velocity and np.any(cm.M[7][:, 0] != 0):
+        du = np.zeros(len(cm.input_names))   # the relaxation runs in time: hold the inputs at t
     if du is not None and len(cm.input_names):
         saved = (cm.M[7].copy(), cm.M[8].copy())
         u = np.empty(len(cm.input_names))
