@@ -53,3 +53,36 @@ def register(app: typer.Typer) -> None:
             if s.get(k):
                 lines.append(f"{k}: {s[k]}")
         emit(s, as_json, "\n".join(lines))
+
+    @app.command("btv-paths")
+    def btv_paths_cmd(speed: float = typer.Option(100.0, "--speed", help="Speed in the judder run [km/h]."),
+                      output: str = typer.Option("steering.steering_wheel_rim.acc_lat", "--output",
+                                                 help="Target sensor channel."),
+                      f_min: float = typer.Option(2.0, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
+                      n: int = typer.Option(193, "--n"),
+                      figure: Path = typer.Option(None, "--figure", help="Contributions picture (PNG)."),
+                      set_: list[str] = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable)."),
+                      as_json: bool = typer.Option(False, "--json")):
+        """Transfer paths of brake judder: front brakes' torque variation (antiphase) to a steering
+        sensor, about the judder run's state at a speed."""
+        import numpy as np
+
+        from judder.analysis.paths import paths_figure
+        from judder.maneuvers.btv_paths import btv_paths
+        pa, info = btv_paths(speed, output, np.linspace(f_min, f_max, n), overrides=parse_set(set_))
+        s = {**info, **pa.to_dict()}
+        if figure is not None:
+            s["figure"] = str(paths_figure(pa, figure))
+        f = pa.frequency_hz
+        ko = int(np.argmin(np.abs(f - info["wheel_order1_hz"]))) if info["wheel_order1_hz"] else 0
+        kp = int(np.argmax(np.abs(pa.total)))
+        lines = [f"{output} / btv [{pa.output_unit}/{pa.input_unit}] at {info['speed_kmh']:.1f} km/h, closure "
+                 f"{pa.closure:.1e}",
+                 f"peak {abs(pa.total[kp]):.4g} at {f[kp]:.2f} Hz; at wheel order 1 ({f[ko]:.2f} Hz) "
+                 f"{abs(pa.total[ko]):.4g}",
+                 f"{'path':28s} {'RMS over band':>14s} {'at order 1':>12s}"]
+        for p, v in pa.ranking():
+            lines.append(f"{p:28s} {v:14.4g} {abs(pa.contributions[p][ko]):12.4g}")
+        if s.get("figure"):
+            lines.append(f"figure: {s['figure']}")
+        emit(s, as_json, "\n".join(lines))

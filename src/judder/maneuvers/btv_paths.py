@@ -1,0 +1,81 @@
+"""Transfer paths of brake judder while braking: the paths from the front brakes' torque variation
+to a steering sensor, about the state of the judder run at a chosen speed (paper J's pathway).
+
+The judder run (``judder_braking.run``) is simulated down to ``speed_kmh``; its state there is the
+operating point (the car decelerating at 0.2 g, wheels spinning, brakes sliding). A copy of the
+prepared car, with the same states, carries one input ``btv``: a torque added to the front-left
+brake's capacity and taken from the front-right one (left and right in antiphase, as the run's BTV),
+on top of each brake's capacity at that state; the order-based BTV terms themselves are left out
+(they depend on the wheel angle, so about a spinning wheel they are not a constant-coefficient
+input). The linear model about that state (a frozen-coefficient linearisation: the bodies' common
+deceleration and the wheels' spin do not change the Jacobian over the few periods that matter) gives
+the FRF ``btv -> sensor`` and, through ``judder.analysis.paths``, each path's contribution: by
+default the cut around both front corners (tie rods, top mounts, A- and G-bushes, springs).
+Reduced: linear about one instant of the run; backlash and friction as linearised there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from judder.errors import ModelError
+
+
+def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_rim.acc_lat",
+              freqs_hz=None, paths: list[str] | None = None, overrides: dict | None = None):
+    """``(PathAnalysis, info)`` about the judder run's state at ``speed_kmh``."""
+    from judder.analysis.paths import cut_around, transfer_paths
+    from judder.maneuvers.judder_braking import G, JudderBraking, prepare_model, run
+    from judder.mbs.compile import compile_model
+    from judder.model.load import load_model
+    from judder.model.schema import Model
+    from judder.vehicle.car import default_car_path
+
+    m0 = JudderBraking()
+    if not (m0.v_end_kmh < speed_kmh < m0.v_start_kmh):
+        raise ModelError(f"speed must lie inside the judder run, {m0.v_end_kmh:g}-{m0.v_start_kmh:g} km/h, "
+                         f"got {speed_kmh:g}", field="speed")
+    m = JudderBraking(v_end_kmh=speed_kmh)
+    res, cm = run(maneuver=m, progress=False, overrides=overrides)
+    y, t = np.asarray(res.metadata["final_state"]), float(res.t[-1])
+    # the same car with the brakes' capacities frozen at that state and one antiphase input
+    model = load_model(default_car_path(), overrides)
+    mass = sum(b.mass for b in model.bodies.values())
+    d = prepare_model(model, m, mass * m.deceleration_g * G * 0.3 * m.front_share / 2).model_dump(mode="python")
+    d["inputs"]["btv"] = {"dimension": "torque"}
+    eo = cm.element_outputs(t, y)
+    fs = 1.0 / float(res.t[1] - res.t[0])
+    front = []
+    for e in cm.elements:
+        if e.family != "disc_brake":
+            continue
+        spec = d["elements"][e.name]
+        # the controller's torque is not a signal of the model: take the recorded capacity's mean
+        # over the last two wheel turns (the BTV averages out)
+        w = abs(float(eo[e.outputs][e.output_names.index("spin_rate")]))
+        n = max(2, int(round(2 * 2 * np.pi / max(w, 1e-6) * fs)))
+        ch = f"{e.name}.capacity"
+        if ch not in res:
+            raise ModelError(f"the run records no {ch!r} (an element sensor on the brake is needed)")
+        cap = float(np.mean(res[ch][-n:]))
+        spec.update(value=cap, btv=[], input=None, scale=1.0)
+        if "front" in e.name.lower():
+            spec.update(input="btv", scale=1.0 if "left" in e.name.lower() else -1.0)
+            front.append((e.name, cap))
+    if len(front) != 2:
+        raise ModelError(f"expected a front-left and a front-right brake, found {[n for n, _ in front]}")
+    cm2 = compile_model(Model.model_validate(d))
+    if list(cm2.state_names) != list(cm.state_names):
+        raise RuntimeError("the linear copy of the car has another state layout")
+    if paths is None:
+        paths = cut_around(cm2, [b for b in cm2.body_names if b.startswith(("front_left.", "front_right."))])
+    f = np.linspace(2.0, 50.0, 193) if freqs_hz is None else np.asarray(freqs_hz, float)
+    pa = transfer_paths(cm2, y, "btv", output, paths, f, t=t)
+    wheel_hz = None
+    for e in cm.elements:
+        if e.family == "disc_brake" and "front" in e.name.lower():
+            wheel_hz = abs(float(eo[e.outputs][e.output_names.index("spin_rate")])) / (2 * np.pi)
+            break
+    info = {"speed_kmh": float(y[13 * cm.body_names.index(m.chassis) + 7] * 3.6), "time_s": t,
+            "front_capacity_Nm": {n: c for n, c in front}, "wheel_order1_hz": wheel_hz}
+    return pa, info

@@ -1,0 +1,29 @@
+"""Judder transfer paths about the judder run's state: the linear copy of the car keeps the run's
+states, the brakes' frozen capacities carry the controller's torque, and the paths close."""
+
+import numpy as np
+import pytest
+
+from judder.errors import ModelError
+from judder.maneuvers.btv_paths import btv_paths
+
+
+def test_paths_about_the_braking_car_close_and_the_tie_rods_lead():
+    f = np.linspace(5.0, 40.0, 36)
+    pa, info = btv_paths(170.0, freqs_hz=f)
+    assert abs(info["speed_kmh"] - 170.0) < 1.0                  # 169.5: the run ends on an output sample
+    # each front brake's frozen capacity is the controller's torque share (BTV averaged out): near
+    # the run's feed-forward m a r front_share / 2 (about 320 N m with r = 0.3 m)
+    for cap in info["front_capacity_Nm"].values():
+        assert 150.0 < cap < 450.0
+    assert abs(info["front_capacity_Nm"]["front_left.brake"] / info["front_capacity_Nm"]["front_right.brake"]
+               - 1) < 0.05
+    assert pa.closure < 1e-7
+    assert pa.receiver_body["front_left.tie_rod"] == pa.receiver_body["front_right.tie_rod"] == "steering.rack"
+    assert {p for p, _ in pa.ranking()[:2]} == {"front_left.tie_rod", "front_right.tie_rod"}
+    assert np.abs(pa.total).max() > 0
+
+
+def test_speed_outside_the_run_is_refused():
+    with pytest.raises(ModelError, match="speed must lie inside"):
+        btv_paths(200.0)
