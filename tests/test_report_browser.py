@@ -32,7 +32,7 @@ def test_demo_report_renders_with_all_figures(tmp_path):
     s = run_demo(tmp_path / "demo", progress=False, maneuver=JudderBraking(v_end_kmh=170.0))
     attrs = _render(tmp_path / "demo" / "report.html", tmp_path)
     assert "data-script-errors" not in attrs
-    assert int(attrs["data-figures"]) == 4        # time histories, spectra, waterfall, order cuts
+    assert int(attrs["data-figures"]) == 5        # time histories, spectra, waterfall, order cuts, pathway
     assert abs(s["analysis"]["speed_kmh"]["end"] - 170.0) < 1.0
     assert (tmp_path / "demo" / "summary.json").stat().st_size > 0
     assert attrs["data-figures-ok"] == attrs["data-figures"]

@@ -38,11 +38,32 @@ def run_demo(out: str | Path = "demo-output", progress: bool | None = None, mane
              "modes": [{"frequency_hz": x.frequency_hz, "damping_ratio": x.damping_ratio, "mode": x.label,
                         "share": x.share} for x in md],
              "maneuver": res.metadata.get("maneuver")}
+    extra["pathway"] = _pathway(res, out)
     params = {k: v for k, v in car.model.parameters.items()}
     summary = judder_report.write(res, out, extra=extra, parameters=params, note=NOTE)
     summary["wall_time_total_s"] = time.perf_counter() - wall0
     summary["output"] = str(out)
     return summary
+
+
+def _pathway(res, out: Path) -> dict:
+    """Transfer paths of the front brakes' torque variation to the steering wheel, about the run's
+    state at the speed where the steering wheel's order-1 response is largest (paper J's pathway)."""
+    import numpy as np
+
+    from judder.analysis.paths import paths_figure
+    from judder.maneuvers import judder_report
+    from judder.maneuvers.btv_paths import btv_paths
+    ps = judder_report.PathSensors()
+    target = judder_report.analyse(res, ps)["sensors"].get(ps.target, {})
+    speed = float(np.clip(target.get("order1_max", {}).get("speed_kmh", 100.0), 75.0, 175.0))
+    pa, info = btv_paths(speed, ps.sensors[ps.target])
+    fig = paths_figure(pa, out / "pathway.png")
+    ko = int(np.argmin(np.abs(pa.frequency_hz - info["wheel_order1_hz"])))
+    return {"speed_kmh": info["speed_kmh"], "order1_hz": float(pa.frequency_hz[ko]), "closure": pa.closure,
+            "unit": f"{pa.output_unit}/{pa.input_unit}", "total_at_order1": float(abs(pa.total[ko])),
+            "paths": [{"path": p, "at order 1": float(abs(pa.contributions[p][ko])), "RMS over 2-50 Hz": v}
+                      for p, v in pa.ranking()], "figure": str(fig)}
 
 
 def _peak_list(p):

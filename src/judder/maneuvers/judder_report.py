@@ -135,6 +135,14 @@ def write(res, out: str | Path, extra: dict | None = None, ps: PathSensors | Non
     if "static_loads" in summary:
         sections.append(("Static wheel loads [N]", table([{"wheel": k, "load": v}
                                                           for k, v in summary["static_loads"].items()])))
+    if "pathway" in summary:
+        pw = summary["pathway"]
+        sections.append((f"Vibration pathway at {pw['speed_kmh']:.0f} km/h (transfer paths)", (
+            f"<p>Front brakes' torque variation (left and right in antiphase) to the steering wheel, linear "
+            f"about the run's state at {pw['speed_kmh']:.1f} km/h; at wheel order 1 ({pw['order1_hz']:.2f} Hz) "
+            f"{pw['total_at_order1']:.4g} {pw['unit']}; contributions add up to the total to "
+            f"{pw['closure']:.1e}.</p>") + table(pw["paths"]) + figure(pw["figure"], "Transfer paths: |total| and "
+                                                                            "the largest contributions")))
     captions = {"time": "Speed, brake torque and accelerations along the path",
                 "spectra": "Amplitude spectra (whole run)",
                 "waterfall": "Steering-wheel acceleration against vehicle speed; dashed: wheel orders 1 and 2",
