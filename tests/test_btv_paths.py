@@ -24,6 +24,18 @@ def test_paths_about_the_braking_car_close_and_the_tie_rods_lead():
     assert np.abs(pa.total).max() > 0
 
 
+def test_spread_over_a_wheel_turn():
+    f = np.linspace(10.0, 40.0, 31)
+    pa, info = btv_paths(170.0, freqs_hz=f, instants=2)
+    sp = info["spread"]
+    assert len(sp["total"]) == 2 and sp["t_s"][1] > sp["t_s"][0]
+    ko = int(np.argmin(np.abs(f - info["wheel_order1_hz"])))
+    assert sp["total"][0] == pytest.approx(abs(pa.total[ko]))
+    for k in range(2):     # the tie rods lead at every instant
+        top = sorted(sp["paths"], key=lambda p: -sp["paths"][p][k])[:2]
+        assert set(top) == {"front_left.tie_rod", "front_right.tie_rod"}
+
+
 def test_speed_outside_the_run_is_refused():
     with pytest.raises(ModelError, match="speed must lie inside"):
         btv_paths(200.0)

@@ -21,9 +21,25 @@ import numpy as np
 from judder.errors import ModelError
 
 
+class _Hold:
+    """A controller that holds one input at a value (the judder run's brake demand, continued)."""
+
+    def __init__(self, name: str, value: float, dt: float):
+        self.name, self.value, self.dt = name, value, dt
+
+    def __call__(self, t, y, cm):
+        return {self.name: self.value}
+
+
 def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_rim.acc_lat",
-              freqs_hz=None, paths: list[str] | None = None, overrides: dict | None = None):
-    """``(PathAnalysis, info)`` about the judder run's state at ``speed_kmh``."""
+              freqs_hz=None, paths: list[str] | None = None, overrides: dict | None = None,
+              instants: int = 1):
+    """``(PathAnalysis, info)`` about the judder run's state at ``speed_kmh``.
+
+    ``instants`` > 1 also linearises at that many states spread over the next wheel turn (the run
+    continued with its brake demand held) and gives in ``info["spread"]`` the order-1 magnitude of
+    the total and of each path at each: near a resonance, with backlash and friction in the path,
+    the linearisation depends on the instant taken."""
     from judder.analysis.paths import cut_around, transfer_paths
     from judder.maneuvers.judder_braking import G, JudderBraking, prepare_model, run
     from judder.mbs.compile import compile_model
@@ -78,4 +94,28 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
             break
     info = {"speed_kmh": float(y[13 * cm.body_names.index(m.chassis) + 7] * 3.6), "time_s": t,
             "front_capacity_Nm": {n: c for n, c in front}, "wheel_order1_hz": wheel_hz}
+    if instants > 1 and wheel_hz:
+        info["spread"] = _spread(cm, cm2, m, d, y, t, front, wheel_hz, instants, output, paths, f, pa)
     return pa, info
+
+
+def _spread(cm, cm2, m, d, y, t, front, wheel_hz, instants, output, paths, f, pa0) -> dict:
+    from judder.analysis.paths import transfer_paths
+    from judder.solve.simulate import simulate
+    scale = m.front_share / len(front)          # the front brakes' share of the demand, each
+    demand = float(np.mean([c for _, c in front])) / scale
+    turn = 1.0 / wheel_hz
+    r = simulate(cm, t0=t, t_end=t + turn, step=m.step, output_rate=m.output_rate, y0=y, progress=False,
+                 controller=_Hold(m.brake_input, demand, m.control_dt), store_states=True)
+    names = cm.state_names
+    ko = int(np.argmin(np.abs(f - wheel_hz)))
+    out = {"t_s": [], "total": [], "paths": {p: [] for p in paths}}
+    for k in range(instants):
+        i = int(round(k / instants * (len(r.t) - 1)))
+        yk = np.array([r[f"state.{nm}"][i] for nm in names])
+        pk = pa0 if k == 0 else transfer_paths(cm2, yk, "btv", output, paths, f, t=float(r.t[i]))
+        out["t_s"].append(float(r.t[i]))
+        out["total"].append(float(abs(pk.total[ko])))
+        for p in paths:
+            out["paths"][p].append(float(abs(pk.contributions[p][ko])))
+    return out

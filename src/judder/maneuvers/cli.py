@@ -60,6 +60,8 @@ def register(app: typer.Typer) -> None:
                                                  help="Target sensor channel."),
                       f_min: float = typer.Option(2.0, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
                       n: int = typer.Option(193, "--n"),
+                      instants: int = typer.Option(1, "--instants", help="Also linearise at this many states "
+                                                   "over the next wheel turn and print the spread."),
                       figure: Path = typer.Option(None, "--figure", help="Contributions picture (PNG)."),
                       set_: list[str] = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable)."),
                       as_json: bool = typer.Option(False, "--json")):
@@ -69,7 +71,8 @@ def register(app: typer.Typer) -> None:
 
         from judder.analysis.paths import paths_figure
         from judder.maneuvers.btv_paths import btv_paths
-        pa, info = btv_paths(speed, output, np.linspace(f_min, f_max, n), overrides=parse_set(set_))
+        pa, info = btv_paths(speed, output, np.linspace(f_min, f_max, n), overrides=parse_set(set_),
+                             instants=instants)
         s = {**info, **pa.to_dict()}
         if figure is not None:
             s["figure"] = str(paths_figure(pa, figure))
@@ -83,6 +86,12 @@ def register(app: typer.Typer) -> None:
                  f"{'path':28s} {'RMS over band':>14s} {'at order 1':>12s}"]
         for p, v in pa.ranking():
             lines.append(f"{p:28s} {v:14.4g} {abs(pa.contributions[p][ko]):12.4g}")
+        if "spread" in info:
+            sp = info["spread"]
+            lines.append(f"over one wheel turn ({len(sp['total'])} instants): total at order 1 "
+                         f"{min(sp['total']):.4g}-{max(sp['total']):.4g}")
+            for p, v in sp["paths"].items():
+                lines.append(f"  {p:28s} {min(v):.4g}-{max(v):.4g}")
         if s.get("figure"):
             lines.append(f"figure: {s['figure']}")
         emit(s, as_json, "\n".join(lines))
