@@ -119,6 +119,22 @@ class Result:
     def _info(self) -> str:
         return json.dumps({"format": 1, "units": self.units, "metadata": self.metadata}, default=_jsonable)
 
+    # --- any format by suffix --------------------------------------------------------------------
+    FORMATS = {".parquet": "save", ".csv": "to_csv", ".mat": "to_mat", ".mf4": "to_mdf", ".mdf": "to_mdf"}
+
+    @classmethod
+    def check_format(cls, path: str | Path, field: str = "--out") -> None:
+        """ModelError unless ``path``'s suffix is a result format (checked before a run, not after)."""
+        from judder.errors import ModelError
+        suffix = Path(path).suffix.lower()
+        if suffix not in cls.FORMATS:
+            raise ModelError(f"unknown result format {suffix!r}; use .parquet, .csv, .mat or .mf4", field=field)
+
+    def write(self, path: str | Path) -> Path:
+        """Write in the format the suffix names (Parquet, CSV, MAT, MDF 4)."""
+        self.check_format(path)
+        return getattr(self, self.FORMATS[Path(path).suffix.lower()])(path)
+
     # --- Parquet ----------------------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
         import pyarrow as pa

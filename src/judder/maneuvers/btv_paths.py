@@ -41,11 +41,9 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
     the total and of each path at each: near a resonance, with backlash and friction in the path,
     the linearisation depends on the instant taken."""
     from judder.analysis.paths import cut_around, transfer_paths
-    from judder.maneuvers.judder_braking import G, JudderBraking, prepare_model, run
+    from judder.maneuvers.judder_braking import JudderBraking, prepared_car_model, run
     from judder.mbs.compile import compile_model
-    from judder.model.load import load_model
     from judder.model.schema import Model
-    from judder.vehicle.car import default_car_path
 
     m0 = JudderBraking()
     if not (m0.v_end_kmh < speed_kmh < m0.v_start_kmh):
@@ -55,13 +53,11 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
     res, cm = run(maneuver=m, progress=False, overrides=overrides)
     y, t = np.asarray(res.metadata["final_state"]), float(res.t[-1])
     # the same car with the brakes' capacities frozen at that state and one antiphase input
-    model = load_model(default_car_path(), overrides)
-    mass = sum(b.mass for b in model.bodies.values())
-    d = prepare_model(model, m, mass * m.deceleration_g * G * 0.3 * m.front_share / 2).model_dump(mode="python")
+    d = prepared_car_model(m, overrides).model_dump(mode="python")
     d["inputs"]["btv"] = {"dimension": "torque"}
     eo = cm.element_outputs(t, y)
     fs = 1.0 / float(res.t[1] - res.t[0])
-    front = []
+    front, wheel_hz = [], None
     for e in cm.elements:
         if e.family != "disc_brake":
             continue
@@ -78,6 +74,7 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
         if "front" in e.name.lower():
             spec.update(input="btv", scale=1.0 if "left" in e.name.lower() else -1.0)
             front.append((e.name, cap))
+            wheel_hz = w / (2 * np.pi)
     if len(front) != 2:
         raise ModelError(f"expected a front-left and a front-right brake, found {[n for n, _ in front]}")
     cm2 = compile_model(Model.model_validate(d))
@@ -87,11 +84,6 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
         paths = cut_around(cm2, [b for b in cm2.body_names if b.startswith(("front_left.", "front_right."))])
     f = np.linspace(2.0, 50.0, 193) if freqs_hz is None else np.asarray(freqs_hz, float)
     pa = transfer_paths(cm2, y, "btv", output, paths, f, t=t)
-    wheel_hz = None
-    for e in cm.elements:
-        if e.family == "disc_brake" and "front" in e.name.lower():
-            wheel_hz = abs(float(eo[e.outputs][e.output_names.index("spin_rate")])) / (2 * np.pi)
-            break
     info = {"speed_kmh": float(y[13 * cm.body_names.index(m.chassis) + 7] * 3.6), "time_s": t,
             "front_capacity_Nm": {n: c for n, c in front}, "wheel_order1_hz": wheel_hz}
     if instants > 1 and wheel_hz:

@@ -25,17 +25,15 @@ def register(app: typer.Typer) -> None:
                   set_: list[str] = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable)."),
                   as_json: bool = typer.Option(False, "--json")):
         """Sine sweep from static equilibrium: H1 and coherence per output against the linear FRF."""
-        from judder.errors import ModelError
         from judder.maneuvers.sweep import Sweep, run_sweep, sweep_figure
-        if out is not None and out.suffix.lower() not in (".parquet", ".csv", ".mat", ".mf4", ".mdf"):
-            raise ModelError(f"unknown result format {out.suffix!r}; use .parquet, .csv, .mat or .mf4", field="--out")
+        from judder.results import Result
+        if out is not None:
+            Result.check_format(out)
         sr = run_sweep(model, Sweep(input=input_, amplitude=amplitude, outputs=list(output), f0=f0, f1=f1,
                                     duration=duration, step=step), overrides=parse_set(set_))
         s = dict(sr.summary)
         if out is not None:
-            writer = {".parquet": sr.result.save, ".csv": sr.result.to_csv, ".mat": sr.result.to_mat,
-                      ".mf4": sr.result.to_mdf, ".mdf": sr.result.to_mdf}[out.suffix.lower()]
-            s["output"] = str(writer(out))
+            s["output"] = str(sr.result.write(out))
         if figure is not None:
             s["figure"] = str(sweep_figure(sr, figure))
         s["frequency_hz"] = sr.frequency_hz.tolist()

@@ -89,6 +89,13 @@ def prepare_model(model: Model, m: JudderBraking, mean_front_torque: float) -> M
     return Model.model_validate(d)
 
 
+def nominal_front_torque(model: Model, m: JudderBraking, radius: float = 0.3) -> float:
+    """Mean brake torque of one front wheel for the maneuver's deceleration, ``m a r share / 2``
+    (the BTV amplitude is a fraction of it; r a nominal rolling radius)."""
+    mass = sum(b.mass for b in model.bodies.values())
+    return mass * m.deceleration_g * G * radius * m.front_share / 2
+
+
 def total_mass(cm: CompiledModel) -> float:
     return float(cm.M[1][:cm.nb, 0].sum())
 
@@ -171,9 +178,8 @@ def run(model: Model | None = None, maneuver: JudderBraking | None = None, progr
     lap("load_s")
     a = m.deceleration_g * G
     v0 = m.v_start_kmh * KMH
-    mass = sum(b.mass for b in model.bodies.values())
     radius = 0.3
-    mean_front = mass * a * radius * m.front_share / 2
+    mean_front = nominal_front_torque(model, m, radius)
     prepared = prepare_model(model, m, mean_front)
     lap("prepare_s")
     cm = compile_model(prepared)
@@ -237,12 +243,16 @@ RESPONSES = {"rms_steering_wheel": "steering.steering_wheel_rim.acc_lat",
              "rms_rack_housing": "steering.rack_housing.acc_lat"}
 
 
-def _prepared_car(m: JudderBraking, overrides: dict | None = None) -> CompiledModel:
+def prepared_car_model(m: JudderBraking, overrides: dict | None = None) -> Model:
+    """The shipped car (with ``overrides``) prepared for ``m``, as ``run`` prepares it."""
     from judder.model.load import load_model
     from judder.vehicle.car import default_car_path
     model = load_model(default_car_path(), overrides)
-    mass = sum(b.mass for b in model.bodies.values())
-    return compile_model(prepare_model(model, m, mass * m.deceleration_g * G * 0.3 * m.front_share / 2))
+    return prepare_model(model, m, nominal_front_torque(model, m))
+
+
+def _prepared_car(m: JudderBraking, overrides: dict | None = None) -> CompiledModel:
+    return compile_model(prepared_car_model(m, overrides))
 
 
 _NOMINAL: dict = {}     # per process: the nominal car's equilibrium, by what determines it

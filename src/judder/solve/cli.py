@@ -35,20 +35,17 @@ def simulate_file(path, out: str | Path | None = None, t_end: float | None = Non
                   overrides: dict[str, Any] | None = None, progress: bool | None = None) -> dict:
     """Simulate a model file (from static equilibrium unless ``statics`` is False); write the Result
     (Parquet, or CSV/.mat/.mf4 by the file's suffix) when ``out`` is given."""
+    from judder.results import Result
     from judder.solve.simulate import simulate
+    if out is not None:
+        Result.check_format(out)
     cm = _compiled(path, overrides)
     y0, st = _start_state(cm, statics)
     res = simulate(cm, t_end=t_end, step=step, output_rate=output_rate, method=method, y0=y0, progress=progress,
                    metadata={"overrides": overrides or {}, "model_file": str(path)})
     written = None
     if out is not None:
-        out = Path(out)
-        suffix = out.suffix.lower()
-        writer = {".parquet": res.save, ".csv": res.to_csv, ".mat": res.to_mat, ".mf4": res.to_mdf,
-                  ".mdf": res.to_mdf}.get(suffix)
-        if writer is None:
-            raise ModelError(f"unknown result format {suffix!r}; use .parquet, .csv, .mat or .mf4", field="--out")
-        writer(out)
+        res.write(out)
         written = str(out)
     summary = {"model": cm.model.name, "states": cm.n, "channels": len(res.names), "samples": len(res.t),
                "t_end": float(res.t[-1]), "wall_time_s": res.metadata["wall_time_s"],
