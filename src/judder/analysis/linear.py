@@ -84,20 +84,21 @@ def frf(lin: LinearModel, freqs_hz: np.ndarray, inputs: list[str] | None = None,
     ii = [lin.input_names.index(x) for x in (inputs or lin.input_names)]
     oi = [lin.output_names.index(x) for x in (outputs or lin.output_names)]
     A, B, C, D = lin.A, lin.B[:, ii], lin.C[oi], lin.D[np.ix_(oi, ii)]
-    w = 2j * np.pi * np.asarray(freqs_hz, float)
+    X = apply_resolvent(A, B, 2j * np.pi * np.asarray(freqs_hz, float))
+    return np.einsum("oi,kim->kom", C, X) + D[None]
+
+
+def apply_resolvent(A: np.ndarray, R: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """(s_k I - A)^-1 R for every s_k: (nf, n, m). Through the eigen-decomposition when it is well
+    conditioned (cost independent of the number of frequencies), else one LU a frequency (rigid-body
+    modes make A defective)."""
     lam, V = linalg.eig(A)
     cond = np.linalg.cond(V)
-    H = np.empty((len(w), len(oi), len(ii)), dtype=complex)
     if np.isfinite(cond) and cond < 1e8:
-        CV = C @ V
-        VB = linalg.solve(V, B.astype(complex))
-        for k, wk in enumerate(w):
-            H[k] = (CV / (wk - lam)) @ VB + D
-    else:
-        n = A.shape[0]
-        for k, wk in enumerate(w):
-            H[k] = C @ linalg.solve(wk * np.eye(n) - A, B) + D
-    return H
+        VR = linalg.solve(V, R.astype(complex))
+        return np.einsum("ij,kj,jm->kim", V, 1.0 / (s[:, None] - lam[None, :]), VR)
+    n = A.shape[0]
+    return np.stack([linalg.solve(sk * np.eye(n) - A, R.astype(complex)) for sk in s])
 
 
 def occupancy_figure(lin: LinearModel, path, tol: float = 0.0, title: str | None = None):

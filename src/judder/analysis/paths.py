@@ -26,8 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import linalg
 
+from judder.analysis.linear import apply_resolvent
 from judder.errors import ModelError
 from judder.mbs.bodies import NBS
 from judder.mbs.compile import CompiledModel
@@ -150,18 +150,6 @@ def _output_rate_sensitivity(cm, y_ref, t, ch, bodies, n, W) -> np.ndarray:
     return Hd
 
 
-def _apply_resolvent(A: np.ndarray, R: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """(s_k I - A)^-1 R for every s_k: (nf, n, m). Modal when the eigenvectors are well conditioned,
-    else one LU a frequency (rigid-body modes make A defective)."""
-    lam, V = linalg.eig(A)
-    cond = np.linalg.cond(V)
-    if np.isfinite(cond) and cond < 1e8:
-        VR = linalg.solve(V, R.astype(complex))
-        return np.einsum("ij,kj,jm->kim", V, 1.0 / (s[:, None] - lam[None, :]), VR)
-    n = A.shape[0]
-    return np.stack([linalg.solve(sk * np.eye(n) - A, R.astype(complex)) for sk in s])
-
-
 def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output: str, paths: list[str],
                    freqs_hz, t: float = 0.0, lin: LinearModel | None = None) -> PathAnalysis:
     """Contributions of the ``paths`` (element names) to the FRF from ``input_name`` to the sensor
@@ -260,10 +248,10 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
         raise ModelError(f"output {output!r} still reads the source states through elements that are not "
                          f"paths (relative {cleak:.2g})", field="paths")
     s = 2j * np.pi * f
-    X = _apply_resolvent(A, B, s)[:, :, 0]                      # coupled states per unit input
+    X = apply_resolvent(A, B, s)[:, :, 0]                      # coupled states per unit input
     total = X @ C[0] + D[0, 0]
     rhs = np.hstack([G[p][R] for p in paths] + [Br[R]])
-    T = np.einsum("i,kim->km", Cr[0, R], _apply_resolvent(Ar[np.ix_(R, R)], rhs, s))
+    T = np.einsum("i,kim->km", Cr[0, R], apply_resolvent(Ar[np.ix_(R, R)], rhs, s))
     T += np.concatenate([Hd[0] @ G[p] for p in paths] + [[Dr[0, 0]]])[None, :]
     contributions, components, forces = {}, {}, {}
     for i, p in enumerate(paths):
