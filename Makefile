@@ -16,7 +16,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/judder demo --out demo-output
+	$(BIN)/judder run judder_braking --report demo-output
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n 2

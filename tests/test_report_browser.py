@@ -28,8 +28,8 @@ def _render(path, tmp_path) -> dict:
 def test_demo_report_renders_with_all_figures(tmp_path):
     """The demo's report on a shortened judder run (180 to 170 km/h): every figure decodes."""
     from judder.demo import run_demo
-    from judder.maneuvers.judder_braking import JudderBraking
-    s = run_demo(tmp_path / "demo", progress=False, maneuver=JudderBraking(v_end_kmh=170.0))
+    from judder.maneuvers.judder_braking import judder_braking
+    s = run_demo(tmp_path / "demo", progress=False, maneuver=judder_braking(speed_end="170 km/h"))
     attrs = _render(tmp_path / "demo" / "report.html", tmp_path)
     assert "data-script-errors" not in attrs
     assert int(attrs["data-figures"]) == 5        # time histories, spectra, waterfall, order cuts, pathway

@@ -8,10 +8,11 @@ import sys
 import numpy as np
 import pytest
 
-from judder.maneuvers.judder_braking import _warm_up, study_evaluator
+from judder.maneuvers.base import ManeuverEvaluator
 from judder.mbs.codegen import compiled_module
 
 V_END = 179.0  # 0.14 s recorded after the 1 s pre-roll: enough to tell the points apart
+EV = ManeuverEvaluator("judder_braking", {"speed_end": f"{V_END} km/h"})
 A = {"parameters.dv3_rack_mount_hardness": 70.0, "parameters.dv1_gbush_hardness": 60.0}
 B = {"parameters.dv3_rack_mount_hardness": 90.0, "parameters.dv1_gbush_hardness": 70.0}
 
@@ -22,8 +23,8 @@ def _responses(out: dict) -> dict:
 
 def _fresh(params: dict) -> subprocess.Popen:
     code = (
-        "import json, sys; from judder.maneuvers.judder_braking import study_evaluator; "
-        f"out = study_evaluator({params!r}, v_end_kmh={V_END!r}); "
+        "import json, sys; from judder.maneuvers.base import ManeuverEvaluator; "
+        f"out = ManeuverEvaluator('judder_braking', {{'speed_end': '{V_END} km/h'}})({params!r}); "
         "print(json.dumps({k: v for k, v in out.items() if not k.startswith('_')}))"
     )
     return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -31,12 +32,12 @@ def _fresh(params: dict) -> subprocess.Popen:
 
 def test_points_run_in_one_process_equal_fresh_processes():
     procs = {"A": _fresh(A), "B": _fresh(B)}  # each alone in a new process, no warm-up
-    _warm_up()
+    EV.warm_up()
     mod = compiled_module()
     n_sig = {name: len(getattr(mod, name).signatures) for name in ("f_eval", "integrate")}
-    first = study_evaluator(A, v_end_kmh=V_END)
-    second = study_evaluator(B, v_end_kmh=V_END)
-    again = study_evaluator(A, v_end_kmh=V_END)
+    first = EV(A)
+    second = EV(B)
+    again = EV(A)
     fresh = {}
     for key, p in procs.items():
         out, err = p.communicate(timeout=600)
@@ -51,7 +52,7 @@ def test_points_run_in_one_process_equal_fresh_processes():
 
 
 def test_runs_record_their_setup_and_loop_time():
-    out = study_evaluator(A, v_end_kmh=V_END)
+    out = EV(A)
     info = out["_info"]
     stages = {k for k in info if k.startswith("stage.") and not k.startswith("stage.cpu.")}
     assert stages == {f"stage.{s}_s" for s in ("load", "prepare", "compile", "statics", "rolling_start",
@@ -66,12 +67,17 @@ def test_design_point_statics_from_the_nominal_equilibrium():
     """A design point settled from the nominal car's equilibrium (Gauss-Newton alone) is an
     equilibrium of that point: its wheel loads carry the weight, near those of its own cold statics, and
     it keeps the nominal car's free coordinates (disc angles), which a cold start leaves elsewhere."""
-    from judder.maneuvers.judder_braking import JudderBraking, _prepared_car, nominal_equilibrium
+    from judder.maneuvers.base import nominal_equilibrium
+    from judder.maneuvers.judder_braking import judder_braking
+    from judder.mbs.compile import compile_model
     from judder.solve.statics import equilibrium
+    from judder.vehicle.car import load_car
+    from judder.vehicle.view import VehicleView
 
-    m = JudderBraking()
+    m = judder_braking()
     names, y_nom = nominal_equilibrium(m)
-    cm = _prepared_car(m, B)
+    car = load_car(B)
+    cm = compile_model(m.prepare(car, VehicleView(car)))
     assert list(cm.state_names) == names
     warm, cold = equilibrium(cm, y0=y_nom, relax=False), equilibrium(cm)
     assert warm.success and warm.residual_force < 1e-4

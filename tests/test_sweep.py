@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from judder.errors import ModelError
-from judder.maneuvers.sweep import Sweep, run_sweep
+from judder.maneuvers.sweep import Sweep, run_sweep, sweep_settings
 from judder.model.examples import example_path
 
 QC = example_path("quarter_car")
@@ -39,8 +39,8 @@ def test_a_sweep_that_lifts_the_tyre_off_departs_from_the_linear_frf():
 def test_bad_sweeps_are_refused():
     with pytest.raises(ModelError, match="unknown input"):
         run_sweep(QC, Sweep(input="raod", amplitude="1 mm", outputs=OUT))
-    with pytest.raises(ModelError, match="0 < f0 < f1"):
-        run_sweep(QC, Sweep(input="road", amplitude="1 mm", outputs=OUT, f0=10, f1=5))
+    with pytest.raises(ModelError, match="f0 < f1"):
+        sweep_settings(input="road", amplitude="1 mm", outputs=OUT, f0=10, f1=5)
     with pytest.raises(ModelError, match="unknown outputs"):
         run_sweep(QC, Sweep(input="road", amplitude="1 mm", outputs=["body_acc.acc_q"]))
     with pytest.raises(ModelError, match="length"):

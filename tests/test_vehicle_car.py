@@ -144,7 +144,7 @@ def test_modes_rolling_at_100_kmh():
 def test_grouped_jacobian_equals_coloured_one(car):
     """The sub-model Jacobian (each body's columns with only its own elements) equals the coloured
     full-model one on the car, rolling, to round-off."""
-    from judder.maneuvers.judder_braking import rolling_start
+    from judder.vehicle.view import rolling_start
     assert len(car.JG[3]) > 1, "the car should use the grouped Jacobian"
     y = rolling_start(car, equilibrium(car).y, 30.0)
     W = car.work()
@@ -163,7 +163,7 @@ def test_structured_newton_solve_on_the_car(car):
     """The block-sparse Newton solve equals a dense solve with the car's own Jacobian, rolling
     (bodies from 0.3 kg to 1300 kg, stiff joints, condition number ~1e13). Without the mass row
     scaling the block LU, pivoting inside diagonal blocks, loses five digits here."""
-    from judder.maneuvers.judder_braking import rolling_start
+    from judder.vehicle.view import rolling_start
     from judder.solve.simulate import newton_workspace
     y = rolling_start(car, equilibrium(car).y, 30.0)
     J = car.jacobian(0.0, y)
@@ -181,7 +181,7 @@ def test_partial_jacobian_renewal_around_the_pinion(car):
     """Newton stalling on the pinion (backlash contact switches) renews only the columns around
     it: those columns equal the full Jacobian's, and they include the rack's and the mesh state's
     (both sides of the contact) but not a rear wheel's."""
-    from judder.maneuvers.judder_braking import rolling_start
+    from judder.vehicle.view import rolling_start
     from judder.solve.simulate import newton_workspace
     y = rolling_start(car, equilibrium(car).y, 30.0)
     NW = newton_workspace(car)

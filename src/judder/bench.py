@@ -232,9 +232,11 @@ def bench_tire(n: int = 200000, repeats: int = 5) -> dict:
 
 
 def bench_judder(v_end_kmh: float = 70.0) -> dict:
-    from judder.maneuvers.judder_braking import JudderBraking, run
+    from judder.maneuvers.base import run_maneuver
+    from judder.maneuvers.judder_braking import judder_braking
     t0 = time.perf_counter()
-    res, cm = run(maneuver=JudderBraking(v_end_kmh=v_end_kmh), progress=False)
+    run = run_maneuver(judder_braking(speed_end=f"{v_end_kmh} km/h"), progress=False)
+    res, cm = run.result, run.cm
     total = time.perf_counter() - t0
     st = res.metadata["stats"]
     loop = st["loop_wall_s"]
@@ -258,16 +260,17 @@ def bench_study(runs: int | None = None, workers: int = 2, v_end_kmh: float | No
     from judder.doe.store import StudyStore
     from judder.doe.study import run_study
     from judder.errors import ModelError
-    from judder.maneuvers.judder_braking import JudderBraking
+    from judder.maneuvers.judder_braking import judder_braking
     for name, v in (("--runs", runs), ("--workers", workers)):
         if v is not None and v < 1:
             raise ModelError(f"must be at least 1, got {v}", field=name)
     src = Path(study) if study else resources.files("judder") / "data" / "studies" / "paper_j_car.yaml"
     spec = yaml.safe_load(src.read_text())
-    full_v_end = JudderBraking().v_end_kmh
+    full_v_end = judder_braking().settings.speed_end * 3.6
     if v_end_kmh is not None:
-        spec.setdefault("evaluator_options", {})["v_end_kmh"] = float(v_end_kmh)
-    v_end = float(spec.get("evaluator_options", {}).get("v_end_kmh", full_v_end))
+        spec.setdefault("maneuver_settings", {})["speed_end"] = f"{float(v_end_kmh)} km/h"
+    given = spec.get("maneuver_settings", {}).get("speed_end")
+    v_end = full_v_end if given is None else judder_braking(speed_end=given).settings.speed_end * 3.6
     folder = Path(keep) if keep else Path(tempfile.mkdtemp(prefix="judder-bench-study-"))
     folder.mkdir(parents=True, exist_ok=True)
     try:
@@ -325,7 +328,7 @@ def bench_study(runs: int | None = None, workers: int = 2, v_end_kmh: float | No
     # the same study with the simulation (recorded run and pre-roll) at real-time factor `rtf`: the
     # run part of the wall scales with the run time, the rest (start, fit, report) stays
     if per_run["setup_s"] and per_run["simulated_s"]:
-        pre_sim = JudderBraking().pre_roll
+        pre_sim = judder_braking().settings.pre_roll
         pre_wall = per_run["stages_mean_s"].get("pre_roll_s", 0.0)
         run_rtf = per_run["setup_s"]["mean"] - pre_wall + (per_run["simulated_s"]["mean"] + pre_sim) / rtf
         scale = run_rtf / per_run["wall_s"]["mean"]

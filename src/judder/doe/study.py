@@ -19,7 +19,7 @@ from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from judder.doe.designs import Design, make_design
 from judder.doe.factors import Factor, parameters, to_natural
@@ -85,7 +85,12 @@ class ExecutionSpec(_Spec):
 class StudySpec(_Spec):
     name: str
     description: str = ""
-    evaluator: str
+    # what a run is: a maneuver (a shipped name or a file, with settings, on a model file: the
+    # shipped car by default), or a Python evaluator 'package.module:function' (a study file is code)
+    maneuver: str | None = None
+    maneuver_settings: dict[str, Any] = Field(default_factory=dict)
+    model: str | None = None
+    evaluator: str | None = None
     evaluator_options: dict[str, Any] = Field(default_factory=dict)
     responses: list[ResponseSpec] = Field(min_length=1)
     factors: list[FactorSpec] = Field(min_length=1)
@@ -96,6 +101,15 @@ class StudySpec(_Spec):
     execution: ExecutionSpec = Field(default_factory=ExecutionSpec)
     store: str | None = None
     report: str | None = None
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.maneuver is None) == (self.evaluator is None):
+            raise ValueError("give either a maneuver (a shipped name or a file) or an evaluator "
+                             "('package.module:function')")
+        if self.evaluator is not None and (self.maneuver_settings or self.model):
+            raise ValueError("maneuver_settings and model belong to a maneuver study, not to an evaluator")
+        return self
 
 
 def _goal(g: str) -> str:
@@ -185,10 +199,42 @@ class Study:
         except ModelError as exc:
             raise ModelError(exc.reason, file=self.file, field="design") from None
 
+    def evaluator(self):
+        """The study's evaluator: a maneuver's (``ManeuverEvaluator``, its responses checked against the
+        study's) or the named Python function with its options."""
+        if self.spec.evaluator is not None:
+            return load_evaluator(self.spec.evaluator, self.spec.evaluator_options, file=self.file)
+        from judder.maneuvers.base import ManeuverEvaluator
+        from judder.maneuvers.files import load_maneuver, shipped_maneuvers
+        base = Path(self.file).resolve().parent if self.file else Path.cwd()
+        name = self.spec.maneuver
+        man = name if name in shipped_maneuvers() else str(base / name)
+        model = None if self.spec.model is None else str(base / self.spec.model)
+        if model is not None and not Path(model).is_file():
+            raise ModelError("model file not found", file=self.file, field="model")
+        unknown = set(self.spec.evaluator_options) - {"statics"}
+        if unknown:
+            raise ModelError(f"a maneuver study takes only the evaluator option 'statics', got {sorted(unknown)}",
+                             file=self.file, field="evaluator_options")
+        ev = ManeuverEvaluator(man, dict(self.spec.maneuver_settings), model,
+                               statics=self.spec.evaluator_options.get("statics", "nominal"))
+        try:
+            m = ev.build()
+        except ModelError as exc:
+            raise ModelError(exc.reason, file=exc.file or self.file, line=exc.line,
+                             field=exc.field if exc.file else f"maneuver_settings.{exc.field}") from None
+        for i, r in enumerate(self.spec.responses):
+            if r.name not in m.response_specs:
+                from judder.model.errors import did_you_mean
+                raise ModelError(f"maneuver {m.name!r} has no response {r.name!r}" + did_you_mean(r.name, m.response_specs),
+                                 file=self.file, field=f"responses.{i}.name")
+        return ev
+
     def fingerprint(self) -> str:
         """What makes two runs of 'the same study' (execution, steps and outputs may change)."""
         keep = self.spec.model_dump(
-            include={"evaluator", "evaluator_options", "responses", "factors", "design"}
+            include={"evaluator", "evaluator_options", "maneuver", "maneuver_settings", "model", "responses",
+                     "factors", "design"}
         )
         return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()
 
@@ -230,7 +276,7 @@ class Study:
         that many of them (in run order); while runs are missing the steps are left for a resume and
         the result only counts the runs (``complete`` false)."""
         t_start = time.perf_counter()
-        evaluator = load_evaluator(self.spec.evaluator, self.spec.evaluator_options, file=self.file)
+        evaluator = self.evaluator()
         workers = self.spec.execution.workers if workers is None else workers
         scheduler = scheduler or self.spec.execution.scheduler
         store, design = self._open(resume)

@@ -58,6 +58,11 @@ class Family:
     n_ip: int                          # family columns of ip
     n_fp: int
     doc: str = ""
+    # what the family is in a vehicle (``judder.vehicle.view``): "tyre" (the spec gives ``wheel``,
+    # ``spin_axis``, ``forward``; outputs ``Fz`` and ``Re``), "brake" (``i`` the knuckle, ``j`` the
+    # wheel, ``input``/``scale``/``value``/``btv``; outputs ``theta``, ``torque``, ``capacity``,
+    # ``spin_rate``) or None; tests/test_element_contract.py checks each declared role
+    role: str | None = None
 
 
 class PackContext:

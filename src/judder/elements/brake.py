@@ -153,5 +153,5 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="disc_brake", tags=("disc_brake",), schema=DiscBrakeSpec, kernel=kernel, pack=pack,
-                n_ip=3, n_fp=32 + 7 * MAX_TERMS, doc=__doc__)
+                n_ip=3, n_fp=32 + 7 * MAX_TERMS, doc=__doc__, role="brake")
 

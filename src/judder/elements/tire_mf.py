@@ -273,4 +273,4 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="tire", tags=("tire",), schema=TireSpec, kernel=kernel, pack=pack,
-                n_ip=7, n_fp=9, doc=__doc__)
+                n_ip=7, n_fp=9, doc=__doc__, role="tyre")

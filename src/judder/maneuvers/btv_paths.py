@@ -33,47 +33,52 @@ class _Hold:
 
 def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_rim.acc_lat",
               freqs_hz=None, paths: list[str] | None = None, overrides: dict | None = None,
-              instants: int = 1):
+              instants: int = 1, maneuver=None, model=None):
     """``(PathAnalysis, info)`` about the judder run's state at ``speed_kmh``.
 
-    ``instants`` > 1 also linearises at that many states spread over the next wheel turn (the run
-    continued with its brake demand held) and gives in ``info["spread"]`` the order-1 magnitude of
-    the total and of each path at each: near a resonance, with backlash and friction in the path,
-    the linearisation depends on the instant taken."""
+    ``maneuver``: the judder braking maneuver (default: the shipped one), run on ``model`` (a model
+    file or Model; default: the shipped car) with ``overrides`` down to ``speed_kmh``. The front brakes
+    are the brakes of the front corners (by role). ``instants`` > 1 also linearises at that many
+    states spread over the next wheel turn (the run continued with its brake demand held) and gives
+    in ``info["spread"]`` the order-1 magnitude of the total and of each path at each: near a
+    resonance, with backlash and friction in the path, the linearisation depends on the instant."""
     from judder.analysis.paths import cut_around, transfer_paths
-    from judder.maneuvers.judder_braking import JudderBraking, prepared_car_model, run
+    from judder.maneuvers.base import run_maneuver
+    from judder.maneuvers.files import load_maneuver
     from judder.mbs.compile import compile_model
     from judder.model.schema import Model
 
-    m0 = JudderBraking()
-    if not (m0.v_end_kmh < speed_kmh < m0.v_start_kmh):
-        raise ModelError(f"speed must lie inside the judder run, {m0.v_end_kmh:g}-{m0.v_start_kmh:g} km/h, "
-                         f"got {speed_kmh:g}", field="speed")
-    m = JudderBraking(v_end_kmh=speed_kmh)
-    res, cm = run(maneuver=m, progress=False, overrides=overrides)
+    m0 = maneuver or load_maneuver("judder_braking")
+    lo, hi = m0.settings.speed_end * 3.6, m0.settings.speed_start * 3.6
+    if not (lo < speed_kmh < hi):
+        raise ModelError(f"speed must lie inside the judder run, {lo:g}-{hi:g} km/h, got {speed_kmh:g}",
+                         field="speed")
+    m = type(m0)(m0.settings.model_copy(update={"speed_end": speed_kmh / 3.6}), m0.response_specs, m0.name, m0.file)
+    run = run_maneuver(m, model, overrides=overrides, progress=False)
+    res, cm, view = run.result, run.cm, run.view
     y, t = np.asarray(res.metadata["final_state"]), float(res.t[-1])
     # the same car with the brakes' capacities frozen at that state and one antiphase input
-    d = prepared_car_model(m, overrides).model_dump(mode="python")
+    d = cm.model.model_dump(mode="python")
     d["inputs"]["btv"] = {"dimension": "torque"}
     eo = cm.element_outputs(t, y)
     fs = 1.0 / float(res.t[1] - res.t[0])
     front, wheel_hz = [], None
-    for e in cm.elements:
-        if e.family != "disc_brake":
-            continue
-        spec = d["elements"][e.name]
+    info_of = {e.name: e for e in cm.elements}
+    for corner, b in view.brakes():
+        e = info_of[b]
+        spec = d["elements"][b]
         # the controller's torque is not a signal of the model: take the recorded capacity's mean
         # over the last two wheel turns (the BTV averages out)
         w = abs(float(eo[e.outputs][e.output_names.index("spin_rate")]))
         n = max(2, int(round(2 * 2 * np.pi / max(w, 1e-6) * fs)))
-        ch = f"{e.name}.capacity"
+        ch = f"{corner.sensor('brake')}.capacity"
         if ch not in res:
             raise ModelError(f"the run records no {ch!r} (an element sensor on the brake is needed)")
         cap = float(np.mean(res[ch][-n:]))
         spec.update(value=cap, btv=[], input=None, scale=1.0)
-        if "front" in e.name.lower():
-            spec.update(input="btv", scale=1.0 if "left" in e.name.lower() else -1.0)
-            front.append((e.name, cap))
+        if corner.axle == "front":
+            spec.update(input="btv", scale=1.0 if corner.side == "left" else -1.0)
+            front.append((b, cap))
             wheel_hz = w / (2 * np.pi)
     if len(front) != 2:
         raise ModelError(f"expected a front-left and a front-right brake, found {[n for n, _ in front]}")
@@ -81,10 +86,11 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
     if list(cm2.state_names) != list(cm.state_names):
         raise RuntimeError("the linear copy of the car has another state layout")
     if paths is None:
-        paths = cut_around(cm2, [b for b in cm2.body_names if b.startswith(("front_left.", "front_right."))])
+        bodies = {b for c in view.corners("front") for b in c.members}
+        paths = cut_around(cm2, [b for b in cm2.body_names if b in bodies])
     f = np.linspace(2.0, 50.0, 193) if freqs_hz is None else np.asarray(freqs_hz, float)
     pa = transfer_paths(cm2, y, "btv", output, paths, f, t=t)
-    info = {"speed_kmh": float(y[13 * cm.body_names.index(m.chassis) + 7] * 3.6), "time_s": t,
+    info = {"speed_kmh": float(y[13 * cm.body_names.index(view.chassis_body) + 7] * 3.6), "time_s": t,
             "front_capacity_Nm": {n: c for n, c in front}, "wheel_order1_hz": wheel_hz}
     if instants > 1 and wheel_hz:
         info["spread"] = _spread(cm, cm2, m, d, y, t, front, wheel_hz, instants, output, paths, f, pa)
@@ -94,11 +100,12 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
 def _spread(cm, cm2, m, d, y, t, front, wheel_hz, instants, output, paths, f, pa0) -> dict:
     from judder.analysis.paths import transfer_paths
     from judder.solve.simulate import simulate
-    scale = m.front_share / len(front)          # the front brakes' share of the demand, each
+    from judder.maneuvers.judder_braking import BRAKE_INPUT
+    scale = m.settings.front_share / len(front)          # the front brakes' share of the demand, each
     demand = float(np.mean([c for _, c in front])) / scale
     turn = 1.0 / wheel_hz
     r = simulate(cm, t0=t, t_end=t + turn, step=m.step, output_rate=m.output_rate, y0=y, progress=False,
-                 controller=_Hold(m.brake_input, demand, m.control_dt), store_states=True)
+                 controller=_Hold(BRAKE_INPUT, demand, m.settings.control_period), store_states=True)
     names = cm.state_names
     ko = int(np.argmin(np.abs(f - wheel_hz)))
     out = {"t_s": [], "total": [], "paths": {p: [] for p in paths}}

@@ -1,4 +1,5 @@
-"""``judder sweep``: a sine sweep on a model input and the frequency responses it measures."""
+"""``judder run`` (any maneuver, shipped or from a file), ``judder sweep`` (a sine sweep on a model
+input and the frequency responses it measures) and ``judder btv-paths``."""
 
 from __future__ import annotations
 
@@ -10,6 +11,47 @@ import typer
 def register(app: typer.Typer) -> None:
     from judder.cli import emit
     from judder.model.overrides import parse_set
+
+    @app.command("run")
+    def run_cmd(maneuver: str = typer.Argument(..., help="A shipped maneuver (judder_braking, sweep) or a "
+                                               "maneuver file (YAML)."),
+                model: Path = typer.Option(None, "--model", "-m", help="Model file (default: the shipped car)."),
+                set_: list[str] = typer.Option(None, "--set", help="PATH=VALUE (repeatable): maneuver.* paths change "
+                                               "the maneuver's settings, other paths the model."),
+                out: Path = typer.Option(None, "--out", help="Write the Result (.parquet, .csv, .mat, .mf4)."),
+                report: Path = typer.Option(None, "--report", help="Write the report into this folder "
+                                            "(report.html, summary.json, figures, result.parquet)."),
+                as_json: bool = typer.Option(False, "--json")):
+        """Run a maneuver on a model and print its responses."""
+        from judder.maneuvers.base import run_maneuver
+        from judder.maneuvers.files import load_maneuver, maneuver_overrides
+        from judder.results import Result
+        man_ov, model_ov = maneuver_overrides(parse_set(set_))
+        m = load_maneuver(maneuver, man_ov)          # bad settings are refused before any work
+        if out is not None:
+            Result.check_format(out)
+        if report is not None and report.exists() and not report.is_dir():
+            from judder.errors import ModelError
+            raise ModelError("the report goes into a folder, and this is a file", file=str(report), field="--report")
+        run = run_maneuver(m, model, overrides=model_ov or None)
+        md = run.result.metadata
+        s = {"maneuver": m.describe(), "model": run.file, "responses": run.responses,
+             "simulated_s": float(run.result.t[-1] - run.result.t[0]), "real_time_factor": md.get("real_time_factor"),
+             "stats": md.get("stats")}
+        if out is not None:
+            s["output"] = str(run.result.write(out))
+        if report is not None:
+            from judder.demo import NOTE
+            m.report(run, report, note=NOTE if m.type == "judder_braking" and model is None else None)
+            s["report"] = str(report / "report.html") if (report / "report.html").exists() else str(report)
+        lines = [f"{m.name} on {run.file or run.cm.model.name}: {s['simulated_s']:.2f} s simulated, real-time factor "
+                 f"{s['real_time_factor']:.1f}"]
+        for k, v in run.responses.items():
+            lines.append(f"  {k}: {v:.6g} {m.response_specs[k].unit if k in m.response_specs else ''}".rstrip())
+        for k in ("output", "report"):
+            if s.get(k):
+                lines.append(f"{k}: {s[k]}")
+        emit(s, as_json, "\n".join(lines))
 
     @app.command("sweep")
     def sweep_cmd(model: Path = typer.Argument(..., help="Model file (YAML)."),
@@ -25,11 +67,11 @@ def register(app: typer.Typer) -> None:
                   set_: list[str] = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable)."),
                   as_json: bool = typer.Option(False, "--json")):
         """Sine sweep from static equilibrium: H1 and coherence per output against the linear FRF."""
-        from judder.maneuvers.sweep import Sweep, run_sweep, sweep_figure
+        from judder.maneuvers.sweep import run_sweep, sweep_figure, sweep_settings
         from judder.results import Result
         if out is not None:
             Result.check_format(out)
-        sr = run_sweep(model, Sweep(input=input_, amplitude=amplitude, outputs=list(output), f0=f0, f1=f1,
+        sr = run_sweep(model, sweep_settings(input=input_, amplitude=amplitude, outputs=list(output), f0=f0, f1=f1,
                                     duration=duration, step=step), overrides=parse_set(set_))
         s = dict(sr.summary)
         if out is not None:

@@ -1,138 +1,88 @@
 """The judder braking maneuver (paper J §3): straight-line braking from 180 to 70 km/h at 0.2 g with
-brake torque variation on the front discs.
+brake torque variation on the front discs. Its shipped file: ``judder/data/maneuvers/judder_braking.yaml``.
 
 A sampled-data deceleration controller (100 Hz, as a brake ECU) sets the total mean brake torque:
 feed-forward ``m a r`` plus a PI correction on the speed error against ``v_ref(t) = v0 - a t``; the
-disc brakes share it through their ``scale`` (paper J: 80 % front, 20 % rear). Order-based BTV
-``dM sin(n theta + phase)`` acts on the front brakes, left and right in antiphase, with ``dM`` a
-fraction of the nominal front-wheel mean torque (paper J: 13.7 of 140 kgf m).
+brakes share it through their ``scale`` (paper J: 80 % front, 20 % rear). Order-based BTV
+``dM sin(n theta + phase)`` acts on the brakes of one axle (the front by default), left and right
+in antiphase, with ``dM`` a fraction of the nominal front-wheel mean torque (paper J: 13.7 of
+140 kgf m). Brakes, their axle and side, the chassis and the hands are found by role
+(``judder.vehicle.view``): a model whose brakes no corner declares is refused with the brake's name.
 
 The run starts from static equilibrium at rest, sets every body to the initial speed and the
 wheels to free rolling, then runs a pre-roll (brake torque ramped in, suspension settled) that is
-not part of the result: the recorded run starts at 180 km/h with the brakes already applied.
+not part of the result: the recorded run starts at the start speed with the brakes already applied.
 """
 
 from __future__ import annotations
 
-import math
-import time
-from dataclasses import asdict, dataclass, field
+from typing import Literal
 
-import numpy as np
+from pydantic import Field
 
 from judder.errors import ModelError
-from judder.mbs.compile import CompiledModel, compile_model
-from judder.mbs.rotations import quat_matrix
-from judder.model.schema import Model
+from judder.maneuvers.base import Maneuver, Phase
+from judder.model.quantity import Angle, Number, Q
+from judder.model.schema import Model, Strict
 
 G = 9.80665
-KMH = 1 / 3.6
+BRAKE_INPUT = "brake_demand"
+NOMINAL_RADIUS = 0.3          # m: the BTV amplitude's reference torque uses a nominal rolling radius
 
 
-@dataclass
-class JudderBraking:
-    v_start_kmh: float = 180.0
-    v_end_kmh: float = 70.0
-    deceleration_g: float = 0.2
-    front_share: float = 0.8                  # of the total brake torque (paper J)
-    btv_orders: tuple[int, ...] = (1,)
-    btv_ratio: float = 13.7 / 140.0           # dM / M0 (paper J: 13.7 and 140 kgf m)
-    btv_phase_deg: dict = field(default_factory=lambda: {"left": 0.0, "right": 180.0})
-    btv_axle: str = "front"
-    step: float = 5e-4
-    output_rate: float = 1000.0
-    control_dt: float = 0.01
-    pre_roll: float = 1.0
-    ramp: float = 0.5                         # brake torque ramp-in during the pre-roll
-    chassis: str = "body"
-    brake_input: str = "brake_demand"
-    speed_gain: float = 2.0                   # 1/s: speed error corrected in about 0.5 s
-    integral_gain: float = 1.0                # 1/s^2
+class BTVSettings(Strict):
+    ratio: Number = 13.7 / 140.0              # dM / M0 (paper J: 13.7 and 140 kgf m)
+    orders: list[float] = Field(default_factory=lambda: [1.0], min_length=0)
+    phase_left: Angle = 0.0
+    phase_right: Angle = 3.141592653589793    # antiphase
+    axle: Literal["front", "rear"] = "front"
+
+
+class JudderBrakingSettings(Strict):
+    speed_start: Q("velocity") = 50.0                    # 180 km/h
+    speed_end: Q("velocity") = 70.0 / 3.6
+    deceleration: Q("acceleration") = 0.2 * G
+    front_share: Number = Field(0.8, ge=0.0, le=1.0)     # of the total brake torque (paper J)
+    btv: BTVSettings = Field(default_factory=BTVSettings)
+    hands: Literal["free", "held", "prescribed"] | None = None   # None: the model's own
+    step: Q("time") = Field(5e-4, gt=0)
+    output_rate: Q("frequency") = Field(1000.0, gt=0)
+    control_period: Q("time") = Field(0.01, gt=0)
+    pre_roll: Q("time") = Field(1.0, ge=0)
+    ramp: Q("time") = Field(0.5, ge=0)                   # brake torque ramp-in during the pre-roll
+    speed_gain: Number = 2.0                             # 1/s: speed error corrected in about 0.5 s
+    integral_gain: Number = 1.0                          # 1/s^2
+
+    def model_post_init(self, _):
+        if not self.speed_start > self.speed_end >= 0:
+            raise ValueError(f"speed_start must exceed speed_end (got {self.speed_start * 3.6:g} and "
+                             f"{self.speed_end * 3.6:g} km/h)")
+        if self.deceleration <= 0:
+            raise ValueError("deceleration must be positive")
 
     @property
     def duration(self) -> float:
-        return (self.v_start_kmh - self.v_end_kmh) * KMH / (self.deceleration_g * G)
+        return (self.speed_start - self.speed_end) / self.deceleration
 
 
-def _brakes(model: Model) -> list[str]:
-    return [n for n, e in model.elements.items() if e.type == "disc_brake"]
-
-
-def _side(name: str) -> str:
-    low = name.lower()
-    return "left" if "left" in low or low.endswith("_l") or "_fl" in low or "_rl" in low else "right"
-
-
-def prepare_model(model: Model, m: JudderBraking, mean_front_torque: float) -> Model:
-    """The car with one brake-demand input shared by its disc brakes and BTV on one axle."""
-    brakes = _brakes(model)
-    if not brakes:
-        raise ModelError("the judder maneuver needs disc brakes (elements of type disc_brake)")
-    if m.chassis not in model.bodies:
-        raise ModelError(f"no chassis body {m.chassis!r}", field="bodies")
-    d = model.model_dump(mode="python")
-    d["inputs"][m.brake_input] = {"dimension": "torque", "signal": {"type": "constant", "value": 0.0}}
-    front = [b for b in brakes if "front" in b.lower()]
-    rear = [b for b in brakes if b not in front]
-    if not front:
-        raise ModelError("cannot tell the front brakes: their names must contain 'front'")
-    for b in brakes:
-        e = d["elements"][b]
-        e["input"] = m.brake_input
-        e["scale"] = (m.front_share / len(front)) if b in front else ((1 - m.front_share) / max(len(rear), 1))
-        e["value"] = 0.0
-        on_axle = (b in front) == (m.btv_axle == "front")
-        phase = math.radians(m.btv_phase_deg[_side(b)])
-        e["btv"] = ([{"order": n, "amplitude": m.btv_ratio * mean_front_torque, "phase": phase}
-                     for n in m.btv_orders] if on_axle else [])
-        e["btv_mode"] = "order"
-    return Model.model_validate(d)
-
-
-def nominal_front_torque(model: Model, m: JudderBraking, radius: float = 0.3) -> float:
-    """Mean brake torque of one front wheel for the maneuver's deceleration, ``m a r share / 2``
-    (the BTV amplitude is a fraction of it; r a nominal rolling radius)."""
+def nominal_front_torque(model: Model, s: JudderBrakingSettings, radius: float = NOMINAL_RADIUS) -> float:
+    """Mean brake torque of one front wheel for the deceleration, ``m a r share / 2`` (the BTV
+    amplitude is a fraction of it; r a nominal rolling radius)."""
     mass = sum(b.mass for b in model.bodies.values())
-    return mass * m.deceleration_g * G * radius * m.front_share / 2
-
-
-def total_mass(cm: CompiledModel) -> float:
-    return float(cm.M[1][:cm.nb, 0].sum())
-
-
-def rolling_start(cm: CompiledModel, y_static: np.ndarray, v0: float) -> np.ndarray:
-    """Every body at ``v0`` forward, every tyred wheel spinning at free rolling (v0 / Re)."""
-    y = y_static.copy()
-    for b in range(cm.nb):
-        y[13 * b + 7:13 * b + 10] = (v0, 0.0, 0.0)
-        y[13 * b + 10:13 * b + 13] = 0.0
-    eo = cm.element_outputs(0.0, y_static)
-    for e in cm.elements:
-        spec = cm.model.elements[e.name]
-        if spec.type not in ("tire",):
-            continue
-        b = e.bodies[1]
-        a = np.asarray(spec.spin_axis, float)
-        fwd = np.asarray(spec.forward, float)
-        if np.cross(fwd, a)[2] < 0:           # turn the axis to point left of forward
-            a = -a
-        re = float(eo[e.outputs][e.output_names.index("Re")]) if "Re" in e.output_names else 0.3
-        wg = v0 / re * a / np.linalg.norm(a)
-        R = quat_matrix(y[13 * b + 3:13 * b + 7])
-        y[13 * b + 10:13 * b + 13] = R.T @ wg
-    return y
+    return mass * s.deceleration * radius * s.front_share / 2
 
 
 class DecelerationController:
     """Total mean brake torque for a constant deceleration: feed-forward plus PI on speed error."""
 
-    def __init__(self, m: JudderBraking, mass: float, radius: float, chassis_index: int, v0: float,
-                 t_start: float = 0.0, ramp: float = 0.0, min_torque: float = 0.0):
-        self.dt = m.control_dt
-        self.m, self.mass, self.r = m, mass, radius
+    def __init__(self, s: JudderBrakingSettings, mass: float, radius: float, chassis_index: int, v0: float,
+                 t_start: float = 0.0, min_torque: float = 0.0, brake_input: str = BRAKE_INPUT):
+        self.dt = s.control_period
+        self.s, self.mass, self.r = s, mass, radius
         self.b = chassis_index
-        self.v0, self.t0, self.ramp = v0, t_start, ramp
-        self.a = m.deceleration_g * G
+        self.v0, self.t0, self.ramp = v0, t_start, s.ramp
+        self.a = s.deceleration
+        self.brake_input = brake_input
         self.integral = 0.0
         # floor on the total torque: the front discs' mean torque stays above their BTV amplitude,
         # so the brake never releases and re-engages every wheel turn while the torque ramps in
@@ -152,177 +102,84 @@ class DecelerationController:
         err = v - self.v_ref(t)
         self.integral += err * self.dt
         k = self.mass * self.r
-        torque = k * (a_ref + self.m.speed_gain * err + self.m.integral_gain * self.integral)
+        torque = k * (a_ref + self.s.speed_gain * err + self.s.integral_gain * self.integral)
         self.log.append((t, v, torque))
-        return {self.m.brake_input: max(self.min_torque, torque)}
+        return {self.brake_input: max(self.min_torque, torque)}
 
 
-def run(model: Model | None = None, maneuver: JudderBraking | None = None, progress: bool | None = None,
-        overrides: dict | None = None, statics_start: np.ndarray | None = None):
-    """Run the maneuver on ``model`` (default: the shipped car) and return its Result.
+class JudderBraking(Maneuver):
+    type = "judder_braking"
+    Settings = JudderBrakingSettings
+    initial_state_lap = "rolling_start_s"
 
-    ``statics_start``: a state of the same model layout (e.g. the nominal car's equilibrium, see
-    ``nominal_equilibrium``) that static equilibrium starts from by Gauss-Newton alone; when that
-    does not converge the equilibrium is found from the model's own start as usual.
-    ``metadata["setup_timings"]`` gives the wall seconds of each set-up stage (load, compile,
-    statics, pre-roll, ...) so a study can tell set-up from the recorded simulation;
-    ``metadata["statics"]`` says how statics started and what it did."""
-    from judder.solve.simulate import simulate
-    from judder.solve.statics import equilibrium
-    lap = _Laps()
-    m = maneuver or JudderBraking()
-    if model is None:
-        from judder.model.load import load_model
-        from judder.vehicle.car import default_car_path
-        model = load_model(default_car_path(), overrides)
-    lap("load_s")
-    a = m.deceleration_g * G
-    v0 = m.v_start_kmh * KMH
-    radius = 0.3
-    mean_front = nominal_front_torque(model, m, radius)
-    prepared = prepare_model(model, m, mean_front)
-    lap("prepare_s")
-    cm = compile_model(prepared)
-    lap("compile_s")
-    st, how = None, "model start"
-    if statics_start is not None and len(statics_start) == cm.n:
-        st = equilibrium(cm, y0=statics_start, relax=False)
-        how = "given start"
-        if not st.success:
-            st, how = None, "model start (Gauss-Newton from the given start did not converge)"
-    st = st or equilibrium(cm)
-    lap("statics_s")
-    chassis = cm.body_names.index(m.chassis)
-    # pre-roll from a slightly higher speed so the recorded run starts at v0
-    v_pre = v0 + a * (m.pre_roll - 0.5 * m.ramp)
-    y = rolling_start(cm, st.y, v_pre)
-    radius = _mean_rolling_radius(cm, st.y) or radius
-    floor = 1.5 * m.btv_ratio * mean_front / (m.front_share / 2)    # see DecelerationController
-    ctrl = DecelerationController(m, total_mass(cm), radius, chassis, v_pre, t_start=-m.pre_roll, ramp=m.ramp,
-                                  min_torque=floor)
-    lap("rolling_start_s")
-    pre = simulate(cm, t0=-m.pre_roll, t_end=0.0, step=m.step, output_rate=m.output_rate, y0=y,
-                   controller=ctrl, progress=False)
-    lap("pre_roll_s")
-    y0 = np.asarray(pre.metadata["final_state"])
-    res = simulate(cm, t0=0.0, t_end=m.duration, step=m.step, output_rate=m.output_rate, y0=y0,
-                   controller=ctrl, progress=progress,
-                   metadata={"maneuver": {"name": "judder_braking", **asdict(m)},
-                             "statics_residual_force_N": st.residual_force,
-                             "statics": {"start": how, "message": st.message, "success": bool(st.success)},
-                             "pre_roll_wall_s": pre.metadata["wall_time_s"]})
-    lap("recorded_s")
-    res.metadata["setup_timings"] = lap.laps
-    return res, cm
+    @property
+    def step(self) -> float:
+        return self.settings.step
 
+    @property
+    def output_rate(self) -> float:
+        return self.settings.output_rate
 
-class _Laps:
-    """Wall seconds between successive calls, by name, and this process's CPU seconds (``cpu.``
-    names; unlike wall time they hardly depend on what else runs on a shared machine)."""
+    def statics_key(self) -> str:
+        # the speeds and the controller do not enter the prepared model
+        return repr(self.settings.model_dump(mode="json", include={"deceleration", "front_share", "btv", "hands"}))
 
-    def __init__(self):
-        self.laps: dict[str, float] = {}
-        self._t, self._c = time.perf_counter(), time.process_time()
+    def prepare(self, model: Model, view) -> Model:
+        """The car with one brake-demand input shared by its brakes and BTV on one axle."""
+        s = self.settings
+        brakes = view.brakes()
+        loose = [b for c, b in brakes if c is None]
+        if loose:
+            raise ModelError(f"brake {loose[0]!r} belongs to no corner role, so its axle and side are unknown "
+                             "(declare it as the corner's elements.brake)", field=f"elements.{loose[0]}")
+        view.chassis_body   # noqa: B018  (a chassis is needed: refuse early, naming the role)
+        front = [b for c, b in brakes if c.axle == "front"]
+        rear = [b for c, b in brakes if c.axle != "front"]
+        if not front:
+            raise ModelError("the judder maneuver needs front brakes: no front corner declares a brake", field="roles")
+        d = model.model_dump(mode="python")
+        d["inputs"][BRAKE_INPUT] = {"dimension": "torque", "signal": {"type": "constant", "value": 0.0}}
+        amp = s.btv.ratio * nominal_front_torque(model, s)
+        for c, b in brakes:
+            e = d["elements"][b]
+            e["input"] = BRAKE_INPUT
+            e["scale"] = (s.front_share / len(front)) if c.axle == "front" else ((1 - s.front_share) / max(len(rear), 1))
+            e["value"] = 0.0
+            phase = s.btv.phase_left if c.side == "left" else s.btv.phase_right
+            e["btv"] = ([{"order": n, "amplitude": amp, "phase": phase} for n in s.btv.orders]
+                        if c.axle == s.btv.axle else [])
+            e["btv_mode"] = "order"
+        if s.hands is not None:
+            d["elements"][view.steering.element("hands")]["mode"] = s.hands
+        return Model.model_validate(d)
 
-    def __call__(self, name: str) -> None:
-        t, c = time.perf_counter(), time.process_time()
-        self.laps[name] = t - self._t
-        self.laps[f"cpu.{name}"] = c - self._c
-        self._t, self._c = t, c
+    def _v_pre(self) -> float:
+        s = self.settings      # the pre-roll starts a little faster so the recorded run starts at speed_start
+        return s.speed_start + s.deceleration * (s.pre_roll - 0.5 * s.ramp)
+
+    def initial_state(self, cm, view, y_static):
+        return -self.settings.pre_roll, view.rolling_start(y_static, self._v_pre())
+
+    def phases(self, cm, view) -> list[Phase]:
+        return [Phase("pre_roll", -self.settings.pre_roll, 0.0, recorded=False),
+                Phase("recorded", 0.0, self.settings.duration)]
+
+    def controller(self, cm, view, y_static, t0: float):
+        s = self.settings
+        radius = view.mean_rolling_radius(y_static) or NOMINAL_RADIUS
+        mean_front = nominal_front_torque(view.model, s)
+        floor = 1.5 * s.btv.ratio * mean_front / (s.front_share / 2)    # see DecelerationController
+        return DecelerationController(s, view.total_mass(), radius, cm.body_names.index(view.chassis_body),
+                                      self._v_pre(), t_start=t0, min_torque=floor)
+
+    def report(self, run, out, note: str | None = None, pathway: bool = True) -> dict:
+        """The run's report (figures, summary.json, report.html) in the folder ``out``."""
+        from judder.maneuvers.judder_report import report_run
+        return report_run(run, out, note=note, pathway=pathway)
 
 
-def _mean_rolling_radius(cm: CompiledModel, y) -> float | None:
-    eo = cm.element_outputs(0.0, y)
-    rs = [float(eo[e.outputs][e.output_names.index("Re")]) for e in cm.elements
-          if cm.model.elements[e.name].type == "tire" and "Re" in e.output_names]
-    return float(np.mean(rs)) if rs else None
-
-
-RESPONSES = {"rms_steering_wheel": "steering.steering_wheel_rim.acc_lat",
-             "rms_tie_rod": "front_left.tie_rod_outer.acc_lat",
-             "rms_rack_housing": "steering.rack_housing.acc_lat"}
-
-
-def prepared_car_model(m: JudderBraking, overrides: dict | None = None) -> Model:
-    """The shipped car (with ``overrides``) prepared for ``m``, as ``run`` prepares it."""
-    from judder.model.load import load_model
-    from judder.vehicle.car import default_car_path
-    model = load_model(default_car_path(), overrides)
-    return prepare_model(model, m, nominal_front_torque(model, m))
-
-
-def _prepared_car(m: JudderBraking, overrides: dict | None = None) -> CompiledModel:
-    return compile_model(prepared_car_model(m, overrides))
-
-
-_NOMINAL: dict = {}     # per process: the nominal car's equilibrium, by what determines it
-
-
-def nominal_equilibrium(m: JudderBraking) -> tuple[list[str], np.ndarray]:
-    """State names and static equilibrium of the shipped car without overrides, prepared for ``m``
-    (found from the model's own start, relaxation and Gauss-Newton; kept for the process)."""
-    from judder.solve.statics import equilibrium
-    from judder.vehicle.car import default_car_path
-    path = default_car_path()
-    key = (str(path), path.stat().st_mtime_ns,
-           tuple((k, repr(v)) for k, v in sorted(asdict(m).items()) if k != "v_end_kmh"))
-    if key not in _NOMINAL:
-        cm = _prepared_car(m)
-        _NOMINAL.clear()
-        _NOMINAL[key] = (list(cm.state_names), equilibrium(cm).y)
-    return _NOMINAL[key]
-
-
-def study_evaluator(params: dict[str, float], v_end_kmh: float = 70.0, statics: str = "nominal") -> dict:
-    """Design-of-experiments evaluator (``judder study``): the default car with ``params`` as
-    overrides (dotted paths, SI values, e.g. ``parameters.dv1_gbush_hardness``), the judder maneuver,
-    and the RMS (mean removed) of the path sensors in m/s^2. ``_info`` (not a response): seconds of
-    set-up (everything but the recorded simulation loop), of that loop, and of each set-up stage.
-
-    ``statics``: ``"nominal"`` (default) settles each design point by Gauss-Newton from the nominal
-    car's equilibrium, so every point starts with the same free coordinates (disc and wheel angles,
-    the car's place on the road, the tyres' contact deflections) and the points differ only by their
-    factors, whatever run a worker did before; ``"cold"`` finds each point's equilibrium from the
-    model's own start (pseudo-transient relaxation first, about 30 times slower)."""
-    from judder.analysis.signals import rms_of
-    if statics not in ("nominal", "cold"):
-        raise ModelError(f"statics must be 'nominal' or 'cold', got {statics!r}", field="evaluator_options.statics")
-    t0, c0 = time.perf_counter(), time.process_time()
-    m = JudderBraking(v_end_kmh=v_end_kmh)
-    start, extra = None, {}
-    if statics == "nominal":
-        fresh = not _NOMINAL
-        names, start = nominal_equilibrium(m)
-        if fresh:
-            extra["nominal_statics_s"] = time.perf_counter() - t0
-    res, cm = run(maneuver=m, progress=False, overrides=dict(params), statics_start=start)
-    if start is not None and list(cm.state_names) != names:
-        res, cm = run(maneuver=m, progress=False, overrides=dict(params))   # another layout: own start
-    out: dict = {k: rms_of(res, ch, detrend="constant") for k, ch in RESPONSES.items()}
-    total = time.perf_counter() - t0
-    loop = float(res.metadata["stats"]["loop_wall_s"])
-    out["_info"] = {"setup_s": total - loop, "loop_s": loop, "simulated_s": float(res.t[-1] - res.t[0]),
-                    "cpu_s": time.process_time() - c0,
-                    "statics_start": res.metadata["statics"]["start"].replace("given start", "nominal equilibrium"),
-                    **extra, **{f"stage.{k}": v for k, v in res.metadata["setup_timings"].items()}}
-    return out
-
-
-def _warm_up() -> None:
-    """A study worker's start: everything a run compiles or loads once per process, done before the
-    first run is timed: Numba's cached right-hand side and solver loop (a 1 ms simulation of the
-    default car), the uncached JIT helpers that statics and the rolling start call from Python, the
-    signal-analysis imports of the responses and the nominal car's equilibrium that design points
-    start their statics from. Costs no more than the first run would pay."""
-    import judder.analysis.signals  # noqa: F401  (scipy.signal)
-    from judder.solve.simulate import simulate
-    from judder.solve.statics import perturb_pose
-    m = JudderBraking()
-    cm = _prepared_car(m)
-    perturb_pose(cm, cm.y0, np.zeros(6 * cm.nb))
-    nominal_equilibrium(m)
-    rolling_start(cm, cm.y0, 1.0)
-    simulate(cm, t0=0.0, t_end=1.0 / m.output_rate, step=m.step, output_rate=m.output_rate, progress=False)
-
-
-study_evaluator.warm_up = _warm_up
+def judder_braking(**settings) -> JudderBraking:
+    """The shipped judder braking maneuver with some settings changed (values with units allowed):
+    ``judder_braking(speed_end="170 km/h")``."""
+    from judder.maneuvers.files import load_maneuver
+    return load_maneuver("judder_braking", {f"maneuver.{k}": v for k, v in settings.items()})

@@ -18,7 +18,8 @@ KMH = 3.6
 
 @dataclass
 class PathSensors:
-    """Channels of the judder path on the default car (paper J's measurement points)."""
+    """Channels of the judder path (paper J's measurement points); the defaults are the default car's,
+    ``PathSensors.of(view)`` finds them by role in any model that declares them."""
     sensors: dict = field(default_factory=lambda: {
         "tie rod (outer end), lateral": "front_left.tie_rod_outer.acc_lat",
         "rack housing, lateral": "steering.rack_housing.acc_lat",
@@ -32,6 +33,18 @@ class PathSensors:
     steering_angle: str = "steering.hands.angle"
     steering_torque: str = "steering.hands.torque"
     target: str = "steering wheel rim (12 o'clock), tangential"
+
+    @classmethod
+    def of(cls, view) -> PathSensors:
+        fl, st = view.corner("front", "left"), view.steering
+        motion = view.chassis.sensor("motion")
+        return cls(sensors={"tie rod (outer end), lateral": fl.channel("tie_rod", "acc_lat"),
+                            "rack housing, lateral": st.channel("rack_housing", "acc_lat"),
+                            "steering wheel rim (12 o'clock), tangential": st.channel("wheel_rim", "acc_lat"),
+                            "knuckle, fore-aft": fl.channel("knuckle", "acc_fore_aft")},
+                   speed=f"{motion}.vel_x", acceleration=f"{motion}.acc_x",
+                   wheel_angle=fl.channel("brake", "theta"), brake_torque=fl.channel("brake", "torque"),
+                   steering_angle=st.channel("hands", "angle"), steering_torque=st.channel("hands", "torque"))
 
 
 def _peaks(res, ch, n=3):
@@ -153,3 +166,47 @@ def write(res, out: str | Path, extra: dict | None = None, ps: PathSensors | Non
         sections.append(("Model parameters", table([{"parameter": k, "value": v} for k, v in parameters.items()])))
     write_report(out / "report.html", "judder: brake judder run", sections, note=note)
     return summary
+
+
+def report_run(run, out: str | Path, note: str | None = None, pathway: bool = True) -> dict:
+    """The judder run's report in the folder ``out``: the run's analysis and figures, the standing
+    car's static wheel loads and main modes, and (``pathway``) the transfer paths of the front brakes'
+    torque variation to the steering wheel at the speed of its largest order-1 response."""
+    from judder.analysis.linear import modes
+    from judder.mbs.compile import compile_model
+    from judder.solve.linearize import linearize
+    from judder.solve.statics import equilibrium
+    from judder.vehicle.view import VehicleView
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    ps = PathSensors.of(run.view)
+    car = compile_model(run.model, file=run.file)          # the car as described, standing
+    st = equilibrium(car)
+    loads = VehicleView(run.model, car).tyre_loads(st.y)
+    md = modes(linearize(car, st.y, inputs=[], outputs=[]), f_max=60.0, f_min=0.05)
+    extra = {"static_loads": loads, "responses": run.responses,
+             "modes": [{"frequency_hz": x.frequency_hz, "damping_ratio": x.damping_ratio, "mode": x.label,
+                        "share": x.share} for x in md],
+             "maneuver": run.result.metadata.get("maneuver")}
+    if pathway:
+        extra["pathway"] = _pathway(run, ps, out)
+    return write(run.result, out, extra=extra, ps=ps, parameters=dict(run.model.parameters), note=note)
+
+
+def _pathway(run, ps: PathSensors, out: Path) -> dict:
+    """Transfer paths of the front brakes' torque variation to the steering wheel, about the run's
+    state at the speed where the steering wheel's order-1 response is largest (paper J's pathway)."""
+    from judder.analysis.paths import paths_figure
+    from judder.maneuvers.btv_paths import btv_paths
+    target = analyse(run.result, ps)["sensors"].get(ps.target, {})
+    s = run.maneuver.settings
+    lo, hi = s.speed_end * KMH + 5.0, s.speed_start * KMH - 5.0
+    speed = float(np.clip(target.get("order1_max", {}).get("speed_kmh", 100.0), lo, hi))
+    pa, info = btv_paths(speed, ps.sensors[ps.target], maneuver=run.maneuver, model=run.file or run.model,
+                         overrides=run.overrides or None)
+    fig = paths_figure(pa, out / "pathway.png")
+    ko = int(np.argmin(np.abs(pa.frequency_hz - info["wheel_order1_hz"])))
+    return {"speed_kmh": info["speed_kmh"], "order1_hz": float(pa.frequency_hz[ko]), "closure": pa.closure,
+            "unit": f"{pa.output_unit}/{pa.input_unit}", "total_at_order1": float(abs(pa.total[ko])),
+            "paths": [{"path": p, "at order 1": float(abs(pa.contributions[p][ko])), "RMS over 2-50 Hz": v}
+                      for p, v in pa.ranking()], "figure": str(fig)}

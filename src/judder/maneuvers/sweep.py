@@ -16,23 +16,44 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydantic import Field
 
 from judder.errors import ModelError
+from judder.maneuvers.base import Maneuver, Phase, run_maneuver
+from judder.model.quantity import Q
+from judder.model.schema import Strict
 
 
-@dataclass
-class Sweep:
+class Sweep(Strict):
+    """Settings of a sweep. ``input``: a model input, or ``ROLE.INPUT`` (``front-left.road``);
+    ``outputs``: result channels or ``ROLE.SENSOR.QUANTITY`` references; ``amplitude``: in the input's
+    dimension (a number is SI, a string may carry units)."""
     input: str
-    amplitude: float | str                # SI value of the input's dimension, or a string with units
-    outputs: list[str]
-    f0: float = 1.0                       # Hz
-    f1: float = 50.0
-    duration: float = 20.0                # s of sweep
-    settle: float = 0.5                   # s at rest before it
-    tail: float = 0.5                     # s after it (the response rings out)
-    step: float = 5e-4
-    output_rate: float | None = None      # default: 20 samples per period of f1, at least 500 Hz
-    segment: float | None = None          # Welch segment [s]; default duration / 8 (resolution 8 / T)
+    amplitude: float | str
+    outputs: list[str] = Field(min_length=1)
+    f0: Q("frequency") = Field(1.0, gt=0)
+    f1: Q("frequency") = Field(50.0, gt=0)
+    duration: Q("time") = Field(20.0, gt=0)             # s of sweep
+    settle: Q("time") = Field(0.5, ge=0)                # s at rest before it
+    tail: Q("time") = Field(0.5, ge=0)                  # s after it (the response rings out)
+    step: Q("time") = Field(5e-4, gt=0)
+    output_rate: Q("frequency") | None = None           # default: 20 samples per period of f1, at least 500 Hz
+    segment: Q("time") | None = None                    # Welch segment; default duration / 8 (resolution 8 / T)
+
+    def model_post_init(self, _):
+        if not self.f0 < self.f1:
+            raise ValueError(f"a sweep needs f0 < f1 (got f0 {self.f0:g}, f1 {self.f1:g} Hz)")
+
+
+def sweep_settings(**settings) -> Sweep:
+    """``Sweep(**settings)``, with a bad value refused as a ModelError naming the field."""
+    from pydantic import ValidationError
+    try:
+        return Sweep(**settings)
+    except ValidationError as exc:
+        from judder.model.errors import from_validation_error
+        from judder.model.yamlio import SourceMap
+        raise from_validation_error(exc, settings, SourceMap(), None) from None
 
 
 @dataclass
@@ -50,67 +71,101 @@ def _band(f, s: Sweep):
     return (f >= s.f0) & (f <= s.f1)
 
 
+def _input_name(model, ref: str) -> str:
+    if ref in model.inputs:
+        return ref
+    role, dot, part = ref.rpartition(".")
+    if dot and model.roles:
+        from judder.vehicle.view import VehicleView
+        return VehicleView(model).role(role).input(part)
+    raise ModelError(f"unknown input {ref!r}; the model has {sorted(model.inputs)}", field="input")
+
+
+class SweepManeuver(Maneuver):
+    """A chirp on one input from static equilibrium (see the module docstring)."""
+    type = "sweep"
+    Settings = Sweep
+    require_statics = True
+
+    @property
+    def step(self) -> float:
+        return self.settings.step
+
+    @property
+    def output_rate(self) -> float:
+        return self.settings.output_rate or max(500.0, 20.0 * self.settings.f1)
+
+    def prepare(self, model, view):
+        from judder.model.schema import Model
+        from judder.units import to_si
+        s = self.settings
+        name = _input_name(model, s.input)
+        amp = to_si(s.amplitude, model.inputs[name].dimension, field="amplitude", file=self.file)
+        if amp == 0:
+            raise ModelError("the sweep amplitude must not be zero", file=self.file, field="amplitude")
+        d = model.model_dump(mode="python")
+        d["inputs"][name]["signal"] = {"type": "chirp", "amplitude": amp, "f0": s.f0, "f1": s.f1,
+                                       "duration": s.duration, "start": s.settle}
+        return Model.model_validate(d)
+
+    def phases(self, cm, view):
+        s = self.settings
+        return [Phase("recorded", 0.0, s.settle + s.duration + s.tail)]
+
+    def outputs(self, cm, view) -> list[str]:
+        """The output channels (references resolved through the roles)."""
+        out = []
+        for o in self.settings.outputs:
+            ch = o if o in cm.channel_names else (view.channel(o) if cm.model.roles and o.count(".") >= 2 else o)
+            out.append(ch)
+        bad = [o for o in out if o not in cm.channel_names]
+        if bad:
+            import difflib
+            near = {o: difflib.get_close_matches(o, cm.channel_names, n=3) for o in bad}
+            raise ModelError(f"unknown outputs {bad} (close: {near})", file=self.file, field="outputs")
+        return out
+
+    def responses(self, result, view) -> dict:
+        return super().responses(result, view) if self.response_specs else {}
+
+
 def run_sweep(model, sweep: Sweep, overrides: dict | None = None, file: str | None = None) -> SweepResult:
     """Run ``sweep`` on ``model`` (a Model, or a path to a model file) and estimate its FRFs."""
+    return analyse_sweep(run_maneuver(SweepManeuver(sweep, file=file), model, overrides, progress=False))
+
+
+def analyse_sweep(run) -> SweepResult:
+    """H1 and coherence per output of a sweep run, against the linear FRF about its equilibrium."""
     from scipy import signal as sps
 
     from judder.analysis.linear import frf
-    from judder.mbs.compile import compile_model
-    from judder.model.load import load_model
-    from judder.model.schema import Model
     from judder.solve.linearize import linearize
-    from judder.solve.simulate import simulate
-    from judder.solve.statics import equilibrium
-    from judder.units import SI_UNITS, to_si
+    from judder.units import SI_UNITS
 
-    if not isinstance(model, Model):
-        file = str(model)
-        model = load_model(model, overrides)
-    if sweep.input not in model.inputs:
-        raise ModelError(f"unknown input {sweep.input!r}; the model has {sorted(model.inputs)}", file=file,
-                         field="input")
-    if not (0 < sweep.f0 < sweep.f1) or sweep.duration <= 0:
-        raise ModelError(f"a sweep needs 0 < f0 < f1 and a positive duration (got f0 {sweep.f0}, f1 {sweep.f1}, "
-                         f"duration {sweep.duration})", file=file, field="sweep")
-    dim = model.inputs[sweep.input].dimension
-    amp = to_si(sweep.amplitude, dim, field="amplitude", file=file)
-    if amp == 0:
-        raise ModelError("the sweep amplitude must not be zero", file=file, field="amplitude")
-    d = model.model_dump(mode="python")
-    d["inputs"][sweep.input]["signal"] = {"type": "chirp", "amplitude": amp, "f0": sweep.f0, "f1": sweep.f1,
-                                         "duration": sweep.duration, "start": sweep.settle}
-    cm = compile_model(Model.model_validate(d), file=file)
-    bad = [o for o in sweep.outputs if o not in cm.channel_names]
-    if bad or not sweep.outputs:
-        import difflib
-        near = {o: difflib.get_close_matches(o, cm.channel_names, n=3) for o in bad}
-        raise ModelError(f"unknown outputs {bad} (close: {near})" if bad else "no outputs given", file=file,
-                         field="outputs")
-    st = equilibrium(cm)
-    if not st.success:
-        raise ModelError(f"no static equilibrium to start the sweep from (largest force left "
-                         f"{st.residual_force:.3g} N)", file=file)
-    fs = sweep.output_rate or max(500.0, 20.0 * sweep.f1)
-    t_end = sweep.settle + sweep.duration + sweep.tail
-    res = simulate(cm, t_end=t_end, step=sweep.step, output_rate=fs, y0=st.y, progress=False,
-                   metadata={"sweep": {**sweep.__dict__, "amplitude_si": amp}})
+    man, cm, res = run.maneuver, run.cm, run.result
+    sweep = man.settings
+    outputs = man.outputs(cm, run.view)
+    name = _input_name(cm.model, sweep.input)
+    dim = cm.model.inputs[name].dimension
+    amp = float(cm.model.inputs[name].signal.amplitude)
+    fs = man.output_rate
     u = np.empty(len(cm.input_names))
-    ui = cm.input_names.index(sweep.input)
+    ui = cm.input_names.index(name)
     uin = np.empty(len(res.t))
     for k, tk in enumerate(res.t):
         cm.code.eval_inputs(float(tk), cm.M[7], cm.M[8], cm.M[9], u)
         uin[k] = u[ui]
-    res.channels[f"input.{sweep.input}"] = uin          # the chirp itself, as recorded
-    res.units[f"input.{sweep.input}"] = SI_UNITS[dim]
+    res.channels[f"input.{name}"] = uin          # the chirp itself, as recorded
+    res.units[f"input.{name}"] = SI_UNITS[dim]
     win = (res.t >= sweep.settle) & (res.t <= sweep.settle + sweep.duration + sweep.tail)
     nper = int(round((sweep.segment or sweep.duration / 8) * fs))
     x = uin[win]
     f, Suu = sps.welch(x, fs=fs, nperseg=nper)
-    lin = linearize(cm, st.y, inputs=[sweep.input], outputs=list(sweep.outputs))
+    lin = linearize(cm, run.statics.y, inputs=[name], outputs=list(outputs))
     keep = _band(f, sweep)
     Hl = frf(lin, f[keep])
     H, coh, HL, units = {}, {}, {}, {}
-    for j, o in enumerate(sweep.outputs):
+    for j, o in enumerate(outputs):
         y = res[o][win] - np.mean(res[o][win])
         _, Suy = sps.csd(x, y, fs=fs, nperseg=nper)
         _, Syy = sps.welch(y, fs=fs, nperseg=nper)
@@ -119,12 +174,12 @@ def run_sweep(model, sweep: Sweep, overrides: dict | None = None, file: str | No
         HL[o] = Hl[:, j, 0]
         units[o] = f"{lin.output_units[j]}/{SI_UNITS[dim]}"
     fk = f[keep]
-    summary = {"input": sweep.input, "amplitude": amp, "band_hz": [sweep.f0, sweep.f1],
+    summary = {"input": name, "amplitude": amp, "band_hz": [sweep.f0, sweep.f1],
                "resolution_hz": float(fs / nper), "wall_time_s": res.metadata["wall_time_s"],
                "real_time_factor": res.metadata["real_time_factor"], "outputs": {}}
     # Welch segments reach the band's ends only partly: compare inside by two resolution widths
     inner = (fk >= sweep.f0 + 2 * fs / nper) & (fk <= sweep.f1 - 2 * fs / nper)
-    for o in sweep.outputs:
+    for o in outputs:
         good = (coh[o] > 0.95) & inner
         rel = np.abs(np.abs(H[o]) / np.maximum(np.abs(HL[o]), 1e-300) - 1)
         ks, kl = int(np.argmax(np.abs(H[o]))), int(np.argmax(np.abs(HL[o])))

@@ -250,6 +250,35 @@ def _element_union():
 ElementSpec = _element_union()
 
 
+# --- roles -----------------------------------------------------------------------------------------
+ROLE_KINDS = ("chassis", "corner", "steering")
+
+
+class Role(Strict):
+    """What a group of bodies, elements, inputs and sensors is in a vehicle: its ``kind`` and named
+    parts, so that maneuvers and analyses ask for "the front-left corner's wheel" or "the steering
+    wheel rim sensor" instead of guessing from names. A template declares its role under ``role:``
+    (with its own local names); instantiating it fills in the full names, and ``axle``/``side`` come
+    from the subsystem entry (a mirrored left template becomes a right one). A model without
+    templates writes its roles under ``roles:``. What each kind offers: ``judder.vehicle.view``."""
+    kind: Literal["chassis", "corner", "steering"]
+    axle: Literal["front", "rear"] | None = None
+    side: Literal["left", "right"] | None = None
+    bodies: dict[str, str] = Field(default_factory=dict)
+    elements: dict[str, str] = Field(default_factory=dict)
+    inputs: dict[str, str] = Field(default_factory=dict)
+    sensors: dict[str, str] = Field(default_factory=dict)
+    members: list[str] = Field(default_factory=list)     # every body of the role (a template's: all its bodies)
+    description: str = ""
+
+    @model_validator(mode="after")
+    def _corner_place(self):
+        if self.kind == "corner" and (self.axle is None or self.side is None):
+            raise ValueError("a corner needs its axle (front or rear) and side (left or right); give them "
+                             "in the subsystem entry (axle: front) or the template's role (side: left)")
+        return self
+
+
 class Model(Strict):
     """A complete model description (SI units throughout)."""
     name: str = "model"
@@ -260,6 +289,7 @@ class Model(Strict):
     elements: dict[str, ElementSpec] = Field(default_factory=dict)
     sensors: dict[str, Sensor] = Field(default_factory=dict)
     parameters: dict[str, Any] = Field(default_factory=dict)
+    roles: dict[str, Role] = Field(default_factory=dict)
     simulation: SimulationSettings = Field(default_factory=SimulationSettings)
 
     @model_validator(mode="after")
@@ -283,4 +313,19 @@ class Model(Strict):
                     raise ValueError(f"sensors.{sname}.{attr}: unknown body {b!r}")
             if isinstance(s, ElementSensor) and s.element not in self.elements:
                 raise ValueError(f"sensors.{sname}.element: unknown element {s.element!r}")
+        sections = {"bodies": known, "elements": self.elements, "inputs": self.inputs, "sensors": self.sensors}
+        places: dict[tuple, str] = {}
+        for rname, r in self.roles.items():
+            for sec, have in sections.items():
+                for part, ref in getattr(r, sec).items():
+                    if ref not in have:
+                        what = {"bodies": "body"}.get(sec, sec[:-1])
+                        raise ValueError(f"roles.{rname}.{sec}.{part}: unknown {what} {ref!r}")
+            for b in r.members:
+                if b not in names:
+                    raise ValueError(f"roles.{rname}.members: unknown body {b!r}")
+            if r.kind == "corner":
+                other = places.setdefault((r.axle, r.side), rname)
+                if other != rname:
+                    raise ValueError(f"roles.{rname}: {r.axle}-{r.side} corner is also {other!r}")
         return self

@@ -8,10 +8,16 @@ In a model file::
         parameters: {spring_rate: 25 kN/m}
         mirror: y                      # optional: left/right mirror image (y -> -y)
         connect: {chassis: body}       # optional: outside names used as ^chassis are body here
+        axle: front                    # optional: where a corner template's role sits (and side:)
 
 A template has ``parameters`` (name -> default; ``null`` = required) and any of ``bodies``,
 ``elements``, ``sensors``, ``inputs`` (and nested ``subsystems``). ``"${name}"`` as a whole value is
 replaced by the parameter's value (keeping its type); inside a longer string it is text substitution.
+
+A template may declare its ``role`` (``kind`` and named ``bodies``, ``elements``, ``inputs``,
+``sensors`` by their local names, see ``judder.model.schema.Role``); the instance becomes the model's
+role ``<subsystem>`` with full names, its ``axle`` and ``side`` from the subsystem entry, a mirrored
+template's side flipped.
 
 Names: everything the template defines is renamed ``<subsystem>.<name>``. In the template, a plain
 name refers to the template's own bodies/elements/inputs (or ``ground``); a name with a leading ``^``
@@ -33,8 +39,9 @@ from judder.model.mirror import mirror_entry
 from judder.model.yamlio import Loc, SourceMap, load_yaml
 
 SECTIONS = ("bodies", "elements", "sensors", "inputs")
-TEMPLATE_KEYS = {"description", "parameters", "subsystems", *SECTIONS}
-SUBSYSTEM_KEYS = {"template", "parameters", "mirror", "connect"}
+TEMPLATE_KEYS = {"description", "parameters", "subsystems", "role", *SECTIONS}
+SUBSYSTEM_KEYS = {"template", "parameters", "mirror", "connect", "axle", "side"}
+ROLE_SECTIONS = ("bodies", "elements", "inputs", "sensors")
 # keys whose string value must be a reference (an unknown plain name there is an error)
 REF_KEYS = {"i", "j", "body", "reaction", "element", "input", "height_input"}
 # keys whose string values are never references (enumerations, free text)
@@ -168,7 +175,35 @@ def _instantiate(doc, smap, file, stack, sub, spec) -> None:
         for section in SECTIONS:
             for name, entry in (tdoc.get(section) or {}).items():
                 mirror_entry(section, entry, tmap, (section, name), tf)
+    role = _instance_role(tdoc.pop("role", None), tmap, tf, spec, smap, path, file, mirror == "y")
+    if role is not None:
+        tdoc["role"] = role          # renamed with the rest, then kept as the model's role `sub`
+        role["members"] = list(tdoc.get("bodies") or {})      # local names, renamed below
     _rename_and_merge(doc, smap, tdoc, tmap, tf, sub, connect)
+    if role is not None:
+        roles = doc.setdefault("roles", {})
+        if sub in roles:
+            raise at(smap, ("roles", sub), f"role {sub!r} is defined by subsystem {sub!r} and in the model", file)
+        roles[sub] = role
+        smap.graft(("roles", sub), tmap, ("role",))
+
+
+def _instance_role(role, tmap, tf, spec, smap, path, file, mirrored: bool) -> dict | None:
+    """The template's role with the instance's axle and side (full names are set when merging)."""
+    if role is None:
+        if spec.get("axle") is not None or spec.get("side") is not None:
+            raise at(smap, path + ("axle" if spec.get("axle") is not None else "side",),
+                     "axle/side place a template's role, but this template declares none (no 'role:')", file)
+        return None
+    if not isinstance(role, dict):
+        raise at(tmap, ("role",), "role must be a mapping (kind, bodies, elements, inputs, sensors)", tf)
+    role = dict(role)
+    for k in ("axle", "side"):
+        if spec.get(k) is not None:
+            role[k] = spec[k]
+        elif mirrored and k == "side" and role.get("side") in ("left", "right"):
+            role["side"] = {"left": "right", "right": "left"}[role["side"]]
+    return role
 
 
 def _template_parameters(tdoc, tmap, tf, given, smap, path, file):
@@ -230,6 +265,28 @@ def _rename_and_merge(doc, smap, tdoc, tmap, tf, sub, connect) -> None:
                     for k2, v2 in v.items():
                         if k2 in REF_KEYS and isinstance(v2, str):
                             v[k2] = ref(v2, k2, (s, name, k, k2))
+
+    def role_refs(r: dict, p: Loc) -> None:
+        for sec in ROLE_SECTIONS:
+            parts = r.get(sec)
+            if isinstance(parts, dict):
+                for k, v in parts.items():
+                    if isinstance(v, str):
+                        parts[k] = ref(v, "i", p + (sec, k))
+        if isinstance(r.get("members"), list):
+            r["members"] = [ref(v, "i", p + ("members", i)) if isinstance(v, str) else v
+                            for i, v in enumerate(r["members"])]
+
+    if isinstance(tdoc.get("role"), dict):
+        role_refs(tdoc["role"], ("role",))
+    nested = tdoc.get("roles") or {}
+    if nested:
+        target = doc.setdefault("roles", {})
+        for name, r in nested.items():
+            if isinstance(r, dict):
+                role_refs(r, ("roles", name))
+            target[f"{sub}.{name}"] = r
+            smap.graft(("roles", f"{sub}.{name}"), tmap, ("roles", name))
 
     for s in SECTIONS:
         entries = tdoc.get(s) or {}

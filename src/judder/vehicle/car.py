@@ -15,7 +15,6 @@ from typing import Any
 
 import numpy as np
 
-CORNERS = ("front_left", "front_right", "rear_left", "rear_right")
 G = 9.80665
 
 
@@ -50,12 +49,13 @@ class StaticReport:
     body_roll_deg: float
     residual_force_N: float
     success: bool
+    front: tuple = ()                            # the corners of the front axle
     front_share: float = field(init=False)
     load_sum_error: float = field(init=False)
 
     def __post_init__(self):
         s = sum(self.wheel_loads_N.values())
-        self.front_share = (self.wheel_loads_N["front_left"] + self.wheel_loads_N["front_right"]) / s
+        self.front_share = sum(v for k, v in self.wheel_loads_N.items() if k in self.front) / s
         self.load_sum_error = s / self.weight_N - 1.0
 
     def to_dict(self) -> dict:
@@ -69,18 +69,13 @@ class StaticReport:
                  f"body: dz {self.body_dz_mm:+.2f} mm, pitch {self.body_pitch_deg:+.3f} deg, "
                  f"roll {self.body_roll_deg:+.3f} deg",
                  f"{'corner':12s} {'wheel load [N]':>15s} {'spring [N]':>11s} {'ride dz [mm]':>13s}"]
-        for c in CORNERS:
+        for c in self.wheel_loads_N:
             lines.append(f"{c:12s} {self.wheel_loads_N[c]:15.1f} {self.spring_forces_N[c]:11.1f} "
                          f"{self.ride_height_change_mm[c]:13.2f}")
         return "\n".join(lines)
 
 
-def _outputs(cm, y):
-    eo = cm.element_outputs(0.0, y)
-    return {e.name: dict(zip(e.output_names, eo[e.outputs])) for e in cm.elements}
-
-
-def _body_angles(cm, y, name="body"):
+def _body_angles(cm, y, name):
     from judder.mbs.rotations import quat_matrix
     o = cm.body_names.index(name) * 13
     R = np.asarray(quat_matrix(y[o + 3:o + 7]))
@@ -90,32 +85,33 @@ def _body_angles(cm, y, name="body"):
 
 def static_check(cm=None, overrides: dict[str, Any] | None = None) -> StaticReport:
     """Static equilibrium of the car at curb weight plus driver, and its wheel loads."""
-    cm = cm or compile_car(overrides)
-    st = equilibrium(cm)
-    out = _outputs(cm, st.y)
-    loads = {c: tyre_load(out[f"{c}.tyre"]) for c in CORNERS}
-    springs = {c: float(out[f"{c}.spring"]["force"]) for c in CORNERS}
     from judder.mbs.rotations import quat_matrix
-    b = cm.body_names.index("body") * 13
+    from judder.vehicle.view import VehicleView
+    cm = cm or compile_car(overrides)
+    view = VehicleView.of(cm)
+    st = equilibrium(cm)
+    out = view.element_outputs(st.y)
+    corners = view.corners()
+    loads = view.tyre_loads(st.y)
+    springs = {c.name: float(out[c.element("spring")]["force"]) for c in corners}
+    chassis = view.chassis_body
+    b = cm.body_names.index(chassis) * 13
     Rb = quat_matrix(st.y[b + 3:b + 7]) @ quat_matrix(cm.y0[b + 3:b + 7]).T
     ride = {}
-    for c in CORNERS:
+    for corner in corners:
+        c = corner.name
         # suspension deflection: the wheel centre against the body point that was above it
-        w = cm.body_names.index(f"{c}.wheel") * 13
+        w = cm.body_names.index(corner.body("wheel")) * 13
         p0 = cm.y0[w:w + 3]
         above = st.y[b:b + 3] + Rb @ (p0 - cm.y0[b:b + 3])
         ride[c] = float((above[2] - st.y[w + 2]) * 1000)   # + = the corner extends (rebound)
-    roll, pitch = _body_angles(cm, st.y)
+    roll, pitch = _body_angles(cm, st.y, chassis)
     weight = total_mass(cm.model) * -cm.model.gravity[2]
     return StaticReport(weight_N=float(weight), wheel_loads_N=loads, spring_forces_N=springs,
                         ride_height_change_mm=ride,
                         body_dz_mm=float((st.y[b + 2] - cm.y0[b + 2]) * 1000), body_pitch_deg=pitch,
-                        body_roll_deg=roll, residual_force_N=float(st.residual_force), success=bool(st.success))
-
-
-def tyre_load(outputs: dict) -> float:
-    """Vertical load of a tyre element's outputs (Magic Formula ``Fz`` or point-follower ``force``)."""
-    return float(outputs["Fz"] if "Fz" in outputs else outputs["force"])
+                        body_roll_deg=roll, residual_force_N=float(st.residual_force), success=bool(st.success),
+                        front=tuple(c.name for c in view.corners("front")))
 
 
 def trim(overrides: dict[str, Any] | None = None, iterations: int = 4) -> dict[str, float]:
@@ -125,14 +121,16 @@ def trim(overrides: dict[str, Any] | None = None, iterations: int = 4) -> dict[s
     ov = dict(overrides or {})
     keys = ("front_spring_preload", "rear_spring_preload")
     vals: dict[str, float] = {}
+    from judder.vehicle.view import VehicleView
     for _ in range(iterations):
         cm = compile_car(ov)
+        view = VehicleView.of(cm)
         st = equilibrium(cm)
-        out = _outputs(cm, st.y)
+        out = view.element_outputs(st.y)
         p = cm.model.parameters
         cur = {k: float(np.asarray(_si(p[k]))) for k in keys}
         for axle in ("front", "rear"):
-            sp = np.mean([out[f"{axle}_{s}.spring"]["force"] for s in ("left", "right")])
+            sp = np.mean([out[c.element("spring")]["force"] for c in view.corners(axle)])
             vals[f"{axle}_spring_preload"] = float(sp)
         ov.update({f"parameters.{k}": v for k, v in vals.items()})
         if all(abs(vals[k] - cur[k]) < 0.5 for k in keys):
@@ -163,8 +161,8 @@ def car_modes(speed_kmh: float = 0.0, f_max: float = 60.0, overrides: dict[str, 
     (tyre slips and suspension settle; the car slows by drag by a fraction of 1 km/h), then the
     linearisation about that state (a steady-rolling point, not an equilibrium in x)."""
     from judder.analysis.linear import modes
-    from judder.maneuvers.judder_braking import rolling_start
     from judder.solve.linearize import linearize
+    from judder.vehicle.view import rolling_start
     from judder.solve.simulate import simulate
     from judder.solve.statics import equilibrium as core_equilibrium
     cm = compile_car(overrides)

@@ -27,8 +27,12 @@ import numpy as np
 
 from judder.vehicle.car import default_car_path
 
-TOP_MOUNT = "front_left.top_mount"
-CORNER = "front_left"
+
+def _front(model):
+    """The front corners (left, right) by role; the strut's top mount carries the steering axis."""
+    from judder.vehicle.view import VehicleView
+    v = VehicleView(model)
+    return v, v.corner("front", "left"), v.corner("front", "right")
 
 
 def rig_model(overrides=None, path=None):
@@ -40,17 +44,21 @@ def rig_model(overrides=None, path=None):
     from judder.model.schema import Input
     p = path or default_car_path()
     m = load_model(p, overrides)
+    view, *front = _front(m)
     els = dict(m.elements)
-    els["rig_clamp"] = JointSpec(type="joint", kind="fixed", i="ground", j="body",
-                                 position=tuple(m.bodies["body"].com), stiffness=1e10, rot_stiffness=1e10,
+    chassis = view.chassis_body
+    els["rig_clamp"] = JointSpec(type="joint", kind="fixed", i="ground", j=chassis,
+                                 position=tuple(m.bodies[chassis].com), stiffness=1e10, rot_stiffness=1e10,
                                  damping=1e4, rot_damping=1e4)
-    for c in ("front_left", "front_right"):
+    for c in front:
         # the tyre becomes a stiff vertical rod: the corner's road input sets the wheel-centre height
-        wc = m.bodies[f"{c}.wheel"].com
-        els[f"{c}.tyre"] = RoadSpringSpec(type="road_spring", body=f"{c}.wheel", point=tuple(wc), stiffness=1e8,
-                                          damping=1e3, lift_off=False, free_length=float(wc[2]), road_height=0.0,
-                                          input=f"{c}.road")
-    els["steering.hands"] = els["steering.hands"].model_copy(
+        wheel = c.body("wheel")
+        wc = m.bodies[wheel].com
+        els[c.element("tyre")] = RoadSpringSpec(type="road_spring", body=wheel, point=tuple(wc), stiffness=1e8,
+                                                damping=1e3, lift_off=False, free_length=float(wc[2]),
+                                                road_height=0.0, input=c.input("road"))
+    hands = view.steering.element("hands")
+    els[hands] = els[hands].model_copy(
         update=dict(mode="prescribed", input="rig_steer", stiffness=1e4, damping=50.0))
     inputs = dict(m.inputs)
     inputs["rig_steer"] = Input(dimension="angle")
@@ -96,23 +104,24 @@ def _axis(cm, y, body, side):
 
 
 def measure(cm, y, steer_deg=0.0, dz_mm=0.0) -> RigPoint:
-    c = CORNER
-    ax = _axis(cm, y, f"{c}.wheel", 1.0)
+    _, c, cr = _front(cm.model)
+    wheel, top = c.body("wheel"), c.element("top_mount")
+    ax = _axis(cm, y, wheel, 1.0)
     camber = np.degrees(np.arcsin(-ax[2]))
     toe = np.degrees(np.arctan2(ax[0], ax[1]))
-    axr = _axis(cm, y, "front_right.wheel", -1.0)
+    axr = _axis(cm, y, cr.body("wheel"), -1.0)
     # steer to the left: the left wheel's outward axis turns to -x, the right wheel's (outward -y) to +x
     steer = 0.5 * (np.degrees(np.arctan2(-ax[0], ax[1])) + np.degrees(np.arctan2(axr[0], -axr[1])))
-    tm = _moved(cm, y, f"{c}.strut_rod", np.asarray(cm.model.elements[TOP_MOUNT].position, float))
-    bj = _point(cm, y, f"{c}.knuckle.ball_joint")
-    wc = _point(cm, y, f"{c}.wheel.centre")
+    tm = _moved(cm, y, cm.model.elements[top].j, np.asarray(cm.model.elements[top].position, float))
+    bj = _point(cm, y, f"{c.body('knuckle')}.ball_joint")
+    wc = _point(cm, y, f"{wheel}.centre")
     u = tm - bj
     kpi = np.degrees(np.arctan2(-u[1], u[2]))
     caster = np.degrees(np.arctan2(-u[0], u[2]))
-    ground_z = wc[2] - cm.model.bodies[f"{c}.wheel"].com[2]   # road under the wheel follows the travel
+    ground_z = wc[2] - cm.model.bodies[wheel].com[2]   # road under the wheel follows the travel
     g = bj + (ground_z - bj[2]) / u[2] * u
     eo = cm.element_outputs(0.0, y)
-    e = next(e for e in cm.elements if e.name == f"{c}.spring")
+    e = next(e for e in cm.elements if e.name == c.element("spring"))
     L = float(eo[e.outputs][0])
     return RigPoint(wheel_dz_mm=dz_mm, steer_deg=steer_deg, camber_deg=float(camber), toe_deg=float(toe),
                     road_wheel_steer_deg=float(steer), kpi_deg=float(kpi), caster_deg=float(caster),
@@ -122,8 +131,9 @@ def measure(cm, y, steer_deg=0.0, dz_mm=0.0) -> RigPoint:
 
 def _du(cm, dz_left=0.0, dz_right=0.0, steer=0.0):
     du = np.zeros(len(cm.input_names))
-    du[cm.input_names.index("front_left.road")] = dz_left
-    du[cm.input_names.index("front_right.road")] = dz_right
+    _, fl, fr = _front(cm.model)
+    du[cm.input_names.index(fl.input("road"))] = dz_left
+    du[cm.input_names.index(fr.input("road"))] = dz_right
     du[cm.input_names.index("rig_steer")] = steer
     return du
 

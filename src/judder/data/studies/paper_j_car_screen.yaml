@@ -6,7 +6,7 @@ name: paper-j-default-car-screening
 description: >
   Plackett-Burman screening of DV1-DV6 on the default car; the response is the steering-wheel RMS
   lateral acceleration in the judder braking maneuver.
-evaluator: "judder.maneuvers.judder_braking:study_evaluator"
+maneuver: judder_braking            # the shipped maneuver file (judder run judder_braking)
 responses:
   - name: rms_steering_wheel
     goal: minimize

@@ -37,6 +37,7 @@ bodies:
 subsystems:
   front_left:
     template: mcpherson
+    axle: front
     parameters: &front
       gbush_hardness: ${dv1_gbush_hardness}
       gbush_angle: ${dv2_gbush_angle}
@@ -47,17 +48,20 @@ subsystems:
     connect: {rack: steering.rack}
   front_right:
     template: mcpherson
+    axle: front
     mirror: y
     parameters: *front
     connect: {rack: steering.rack}
   rear_left:
     template: twist_beam_corner
+    axle: rear
     parameters: &rear
       spring_rate: ${rear_spring_rate}
       spring_preload: ${rear_spring_preload}
       damper_scale: ${dv6_damper_scale}
   rear_right:
     template: twist_beam_corner
+    axle: rear
     mirror: y
     parameters: *rear
   steering:
@@ -95,6 +99,12 @@ sensors:
   body:
     type: body
     body: body
+
+roles:                            # the corners and the steering declare theirs in their templates
+  chassis:
+    kind: chassis
+    bodies: {body: body}
+    sensors: {motion: body}
 
 simulation:
   t_end: 2 s

@@ -16,6 +16,15 @@ parameters:
   damper_scale: 1.0             # DV6 (both branches)
   spring_preload: null          # static spring force at the design length (trimmed, see compact_car.yaml)
 
+role:                           # what judder.vehicle.view finds here (axle from the subsystem entry)
+  kind: corner
+  side: left
+  bodies: {wheel: wheel, knuckle: knuckle, lower_arm: lower_arm}
+  elements: {tyre: tyre, brake: brake, spring: spring, damper: damper, steering_link: tie_rod,
+             top_mount: top_mount}
+  inputs: {road: road}
+  sensors: {tie_rod: tie_rod_outer, knuckle: knuckle_centre, tyre: tyre, brake: brake, spring: spring}
+
 bodies:
   knuckle:                      # knuckle + strut tube + hub bearing outer + brake caliper
     mass: 14 kg

@@ -13,6 +13,12 @@ parameters:
   column_friction: 0.3 N*m
   hands: held                    # free | held | prescribed
 
+role:                           # what judder.vehicle.view finds here
+  kind: steering
+  bodies: {rack: rack, pinion: pinion, housing: rack_housing, wheel: steering_wheel, column: column_tube}
+  elements: {hands: hands, mesh: mesh}
+  sensors: {wheel_rim: steering_wheel_rim, rack_housing: rack_housing, hands: hands, mesh: mesh}
+
 bodies:
   rack_housing:
     mass: 4.5 kg

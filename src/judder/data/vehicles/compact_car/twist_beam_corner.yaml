@@ -9,6 +9,14 @@ parameters:
   damper_coefficients: [1200, 600]   # N*s/m extension, compression
   damper_scale: 1.0
 
+role:                           # what judder.vehicle.view finds here (axle from the subsystem entry)
+  kind: corner
+  side: left
+  bodies: {wheel: wheel, knuckle: arm}
+  elements: {tyre: tyre, brake: brake, spring: spring, damper: damper}
+  inputs: {road: road}
+  sensors: {tyre: tyre, brake: brake, spring: spring}
+
 bodies:
   arm:                          # trailing arm + half of the beam + spring seat + spindle + caliper
     mass: 13 kg
