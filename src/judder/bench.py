@@ -151,10 +151,21 @@ def _tire_spec():
     return {"type": "tire", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29]}
 
 
+def element_sample(name: str) -> dict | None:
+    """A representative element of family ``name`` between bodies "a" and "b" (or on "b"): the
+    family module's ``BENCH_SPEC``, else the table above (the tyre: the default .tir file)."""
+    import importlib
+
+    from judder.elements.registry import families
+    if name == "tire":
+        return _tire_spec()
+    fam = families()[name]
+    return getattr(importlib.import_module(fam.kernel.__module__), "BENCH_SPEC", None) or _BENCH_SPECS.get(name)
+
+
 def bench_elements(n: int = 64, calls: int = 2000) -> dict:
     """Nanoseconds per element evaluation of every registered family: the right-hand side of a model
     with ``n`` such elements between two bodies, minus the same model without them, over ``n``."""
-    import importlib
 
     from judder.elements.registry import families
     from judder.mbs.compile import compile_model
@@ -179,10 +190,8 @@ def bench_elements(n: int = 64, calls: int = 2000) -> dict:
 
     base = per_call({})
     out = {}
-    for name, fam in families().items():
-        spec = getattr(importlib.import_module(fam.kernel.__module__), "BENCH_SPEC", None) or _BENCH_SPECS.get(name)
-        if name == "tire":
-            spec = _tire_spec()
+    for name in families():
+        spec = element_sample(name)
         if spec is None:
             out[name] = None
             continue
