@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 
 from judder.elements.base import N_KIN, PackContext
 from judder.elements.registry import family_of
+from judder.mbs.rotations import axis_matrix
 from judder.model.schema import GROUND  # also loads the element registry before any family module
 
 TABLE1_FREQUENCIES = (1.0, 10.0, 20.0, 30.0, 40.0, 50.0)     # Hz
@@ -104,11 +105,7 @@ def _kin(k: int, xv: float, vv: float, kin: np.ndarray) -> None:
         kin[0, 12 + k] = vv
     else:
         a = k - 3
-        p, q = [m for m in range(3) if m != a]
-        c, s = math.cos(xv), math.sin(xv)
-        R = np.eye(3)
-        R[p, p], R[p, q], R[q, p], R[q, q] = c, -s, s, c
-        kin[0, 3:12] = R.ravel()
+        kin[0, 3:12] = axis_matrix(a, xv).ravel()     # turned by +xv, matching the rate +vv
         kin[0, 15 + a] = vv
         kin[0, 18 + a] = vv
 

@@ -208,12 +208,8 @@ class NonlinearBushingSpec(Strict):
         """Bushing axes in ground: ``orientation`` then ``angle`` about its own ``angle_axis``."""
         A = self.orientation.matrix() if self.orientation is not None else np.eye(3)
         if self.angle:
-            c, s = math.cos(self.angle), math.sin(self.angle)
-            a = "xyz".index(self.angle_axis)
-            p, q = [k for k in range(3) if k != a]
-            R = np.eye(3)
-            R[p, p], R[p, q], R[q, p], R[q, q] = c, -s, s, c
-            A = A @ R
+            from judder.mbs.rotations import axis_matrix
+            A = A @ axis_matrix(self.angle_axis, self.angle)
         return A
 
 

@@ -64,15 +64,25 @@ def quat_matrix(q) -> np.ndarray:
     return R
 
 
+def axis_matrix(axis: int | str, angle: float) -> np.ndarray:
+    """Rotation by ``angle`` (right-hand rule) about coordinate axis ``axis`` (0/1/2 or "x"/"y"/"z"):
+    ``exp(angle [e_axis]x)``, the rotation of rotation vector ``angle * e_axis``.
+
+    Every axis rotation in the package is built here: the off-diagonal signs follow the cyclic pair
+    (p, q) = (a+1, a+2) mod 3 (e_p x e_q = e_a); taking the pair in sorted order instead turns y the
+    wrong way (issue 22)."""
+    a = "xyz".index(axis) if isinstance(axis, str) else int(axis)
+    p, q = (a + 1) % 3, (a + 2) % 3
+    c, s = math.cos(angle), math.sin(angle)
+    R = np.eye(3)
+    R[p, p] = R[q, q] = c
+    R[q, p], R[p, q] = s, -s
+    return R
+
+
 def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """ISO 8855 Tait-Bryan angles: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
+    return axis_matrix(2, yaw) @ axis_matrix(1, pitch) @ axis_matrix(0, roll)
 
 
 def matrix_rpy(R: np.ndarray) -> tuple[float, float, float]:
