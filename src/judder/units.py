@@ -3,6 +3,13 @@
 A model file may write ``"2.5 kgf/mm"``, ``"140 kgf*m"`` or ``30`` (a plain number is SI). ``to_si``
 converts to a float in the SI unit of the expected dimension and raises a ModelError naming the
 field when the dimension is wrong.
+
+Rates (``frequency`` in Hz, ``angular_velocity`` in rad/s): pint takes the radian as dimensionless,
+so on its own it converts "10 Hz" to 10 rad/s and "600 rpm" to 62.8 Hz. ``to_si`` counts instead
+(``rate_kind``): a unit with an angle (rad/s, deg/s, rpm, turn/s) is angular, hertz (any prefix)
+counts cycles, one revolution or cycle being 2 pi rad. So "10 Hz" as an angular velocity is
+62.83 rad/s and "600 rpm" as a frequency is 10 Hz. A bare "1/s" (or "1/min") names neither: as a
+frequency it is Hz (SI: Hz = 1/s), as an angular velocity it is refused (write rad/s or Hz).
 """
 
 from __future__ import annotations
@@ -128,12 +135,49 @@ def _text_to_si(text: str, dimension: str) -> float:
     return _quantity_to_si(parse_quantity(text), dimension, text, None, None)
 
 
+def rate_kind(q: pint.Quantity) -> str:
+    """How a quantity of dimension 1/[time] counts (module docstring): ``"angular"`` (an angle per
+    time), ``"cyclic"`` (hertz), ``"bare"`` (1/s, 1/min) or ``"mixed"`` (e.g. rad^2/s, Hz*s/min...)."""
+    ureg = registry()
+    rad = dict(q.to_root_units().unit_items()).get("radian", 0)
+    hz = sum(e for n, e in q.unit_items()
+             if any(u == "hertz" for _, u, _ in ureg.parse_unit_name(n)))
+    if rad == 1 and hz in (0, 1):
+        return "angular"          # an angle per time; an extra hertz factor cannot turn it cyclic
+    if rad == 0 and hz == 1:
+        return "cyclic"
+    if rad == 0 and hz == 0:
+        return "bare"
+    return "mixed"
+
+
+_RATES = ("frequency", "angular_velocity")
+
+
+def _rate_to_si(q: pint.Quantity, dimension: str, value: Any, file, field) -> float:
+    """Hz or rad/s of a rate by the counting rule of the module docstring."""
+    kind = rate_kind(q)
+    if kind == "angular":
+        w = float(q.to_root_units().magnitude)      # root units of an angle rate: rad/s
+        return w if dimension == "angular_velocity" else w / (2.0 * math.pi)
+    if kind == "cyclic" or (kind == "bare" and dimension == "frequency"):
+        f = float(q.to("Hz").magnitude)
+        return f if dimension == "frequency" else 2.0 * math.pi * f
+    if kind == "bare":
+        raise ModelError(f"{value!r} is ambiguous as an angular velocity (radians or cycles per time?): "
+                         "write rad/s, deg/s, rpm or Hz", file=file, field=field)
+    raise ModelError(f"{value!r} is neither an angle nor cycles per time: write rad/s, deg/s or rpm for "
+                     "an angular velocity, Hz for a frequency", file=file, field=field)
+
+
 def _quantity_to_si(q: pint.Quantity, dimension: str, value: Any, file, field) -> float:
     import pint
     ureg = registry()
     target = _si(dimension)
     if q.dimensionless and q.units == ureg.dimensionless:
         return float(q.magnitude)  # a bare number written as a string: SI
+    if dimension in _RATES and q.dimensionality == target.dimensionality:
+        return _rate_to_si(q, dimension, value, file, field)
     try:
         return float(q.to(target).magnitude)
     except pint.DimensionalityError:

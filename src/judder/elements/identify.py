@@ -208,7 +208,7 @@ def fit_dynamic_stiffness_csv(path, amplitude: float | None = None) -> FitReport
     """Columns ``frequency``, ``stiffness``, ``loss_angle`` (units in the header, e.g. ``[N/mm]``,
     ``[deg]``); with ``amplitude`` (SI) only the rows of the nearest tested amplitude are used."""
     from judder.model.properties import read_table
-    t = read_table(path)
+    t = read_table(path, dimensions={"frequency": "frequency", "loss_angle": "angle"})
     fr, k, la = t["frequency"], t["stiffness"], t["loss_angle"]
     if amplitude is not None:
         a = t["amplitude"]

@@ -94,17 +94,29 @@ class Table:
         return list(self.columns)
 
 
-def _si_factor(unit: str, file: str, column: str) -> tuple[float, str]:
-    """Factor to SI and the SI unit text for a unit string from a header."""
-    from judder.units import SI_UNITS, ureg
+def _si_factor(unit: str, file: str, column: str, dimension: str | None = None) -> tuple[float, str]:
+    """Factor to SI and the SI unit text for a unit string from a header; with ``dimension`` (what
+    the reader expects in that column) by ``to_si``'s rule, so a rate counts as the model's do."""
+    from judder.units import SI_UNITS, rate_kind, to_si, ureg
     try:
         q = ureg.Quantity(1.0, unit)
         base = q.to_base_units()
     except Exception as exc:
         raise ModelError(f"unknown unit [{unit}] in column {column!r}: {exc}", file=file, line=1) from None
+    if dimension is not None:
+        try:
+            return to_si(q, dimension), SI_UNITS[dimension]
+        except ModelError as exc:
+            raise ModelError(f"column {column!r} [{unit}]: {exc.reason}", file=file, line=1) from None
     if base.dimensionless:  # pint keeps radians as a base unit of dimensionless angles
         return float(base.magnitude), ("rad" if "radian" in str(base.units) else "")
-    angular = "radian" in str(base.units)  # Hz and rad/s have the same dimension in pint
+    if q.dimensionality == ureg.Unit("Hz").dimensionality:   # Hz and rad/s alike to pint
+        kind = rate_kind(q)
+        if kind == "angular":
+            return to_si(q, "angular_velocity"), "rad/s"
+        if kind != "mixed":
+            return to_si(q, "frequency"), "Hz"
+    angular = "radian" in str(base.units)
     for si in SI_UNITS.values():
         if ("rad" in si) != angular:
             continue
@@ -115,8 +127,12 @@ def _si_factor(unit: str, file: str, column: str) -> tuple[float, str]:
     return float(base.magnitude), f"{base.units:~}"
 
 
-def read_table(path: str | Path) -> Table:
-    """Read a CSV table with a header row into SI columns (see the module docstring)."""
+def read_table(path: str | Path, dimensions: dict[str, str] | None = None) -> Table:
+    """Read a CSV table with a header row into SI columns (see the module docstring).
+
+    ``dimensions`` (column -> a key of ``judder.units.SI_UNITS``) checks and converts those columns
+    by ``to_si``'s rule: a ``frequency`` column in ``[rpm]`` is read in Hz, not in rad/s."""
+    dimensions = dimensions or {}
     p = str(path)
     try:
         with open(p, newline="", encoding="utf-8") as fh:
@@ -134,7 +150,7 @@ def read_table(path: str | Path) -> Table:
         if not name or name in names:
             raise ModelError(f"header cell {cell!r}: column names must be given and distinct",
                              file=p, line=hline)
-        f, si = _si_factor(unit, p, name) if unit else (1.0, "")
+        f, si = _si_factor(unit, p, name, dimensions.get(name)) if unit else (1.0, "")
         names.append(name)
         factors.append(f)
         units[name] = si
