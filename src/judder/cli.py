@@ -65,6 +65,8 @@ def _register_groups() -> None:
 
 def main() -> None:
     """Entry point of the console script: run the app, turn judder errors into short messages."""
+    from judder.blas import limit_blas_threads
+    limit_blas_threads()      # one BLAS thread unless JUDDER_BLAS_THREADS says otherwise (judder.blas)
     _register_groups()
     as_json = "--json" in sys.argv
     try:

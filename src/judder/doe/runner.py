@@ -25,6 +25,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Iterator, Sequence
 
+from judder.blas import limit_blas_threads
 from judder.errors import ModelError, StudyError
 
 
@@ -58,7 +59,9 @@ def _warm_up_hook(evaluator: Callable) -> Callable | None:
 def _init_worker(evaluator: Callable) -> None:
     """A pool worker's start: its own run count (a forked worker inherits its parent's), then the
     evaluator's ``warm_up()`` if it has one. A failing warm-up is ignored: the runs then fail with
-    the real error, recorded like any other."""
+    the real error, recorded like any other. BLAS is capped first (judder.blas): the workers share
+    the cores, where threaded OpenBLAS stalls."""
+    limit_blas_threads()
     _PROCESS["runs"] = 0
     hook = _warm_up_hook(evaluator)
     t0 = time.perf_counter()
@@ -71,6 +74,7 @@ def _init_worker(evaluator: Callable) -> None:
 def execute(evaluator: Callable, params: dict) -> dict:
     """One run, in whatever process the backend chose. Never raises for the evaluator's errors."""
     t0 = time.perf_counter()
+    limit_blas_threads()      # once a process: a Dask worker has no initialiser of ours
     worker = f"{socket.gethostname()}:{os.getpid()}"
     _PROCESS["runs"] += 1
     info: dict = {"process_run": _PROCESS["runs"]}

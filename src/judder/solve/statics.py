@@ -9,7 +9,7 @@ At rest (the default) it is found in two stages:
    plus the internal states), minimum-norm steps so directions the model leaves free (a car's
    position on a flat road, a wheel's spin angle) keep their value; backtracking. The Jacobian is
    the compiled model Jacobian times the analytic map from rotation vectors to quaternions; the step
-   comes from a QR factorisation of its transpose (``lstsq`` when that is near singular).
+   is LAPACK's minimum-norm least squares (``gelsy``; the SVD ``lstsq`` when near singular).
 With ``keep_velocity`` (a steady state such as rolling at constant speed) only stage 2 runs, on the
 pose, the velocities kept. Residuals: forces and torques on each body (mass times acceleration,
 inertia times angular acceleration) and the internal-state rates.
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from judder.blas import one_thread
 from judder.errors import SimulationError
 from judder.mbs.bodies import NBS
 from judder.mbs.compile import CompiledModel
@@ -202,49 +203,20 @@ def _relax(cm: CompiledModel, y: np.ndarray, t: float, tol: float, W, schedule=_
 
 
 def _min_norm_step(A: np.ndarray, r: np.ndarray) -> np.ndarray | None:
-    """Minimum-norm solution of A dx = -r for A (m x n, m <= n) of full row rank, the step ``lstsq``
-    gives: Householder QR of A^T, its columns (A's rows) pivoted, then dx = Q R^-T (-r).
+    """Minimum-norm solution of A dx = -r for A (m x n, m <= n) of full row rank: LAPACK's complete
+    orthogonal factorisation (``gelsy``: QR with column pivoting), so dx lies in range(A^T) and the
+    directions the model leaves free get no component. None when A is near rank deficient (rank
+    below m at 1e-10, rows that depend on each other): the caller falls back to the SVD ``lstsq``.
 
-    Written with NumPy element-wise operations on purpose: LAPACK's QR, SVD or LU of this size run
-    threaded in OpenBLAS and took 0.2-0.7 s a call while the other core was busy (as with a study's
-    second worker), against 5-10 ms here. dx lies in range(A^T), so directions the model leaves free get no
-    component. None when A is near rank deficient (rows that depend on each other): the caller falls
-    back to ``lstsq``."""
-    m, n = A.shape
-    M = A.T.copy()
-    perm = np.arange(m)
-    V, c = [], np.empty(m)
-    for k in range(m):
-        S = M[k:, k:]
-        j = k + int(np.argmax(np.einsum("ij,ij->j", S, S)))
-        if j != k:
-            M[:, [k, j]] = M[:, [j, k]]
-            perm[[k, j]] = perm[[j, k]]
-        v = M[k:, k].copy()
-        nv = float(np.sqrt(np.einsum("i,i->", v, v)))
-        if nv == 0.0:
-            return None
-        alpha = -nv if v[0] >= 0 else nv
-        v[0] -= alpha
-        c[k] = 2.0 / np.einsum("i,i->", v, v)
-        if k + 1 < m:
-            T = M[k:, k + 1:]
-            T -= np.multiply.outer(v, c[k] * np.einsum("i,ij->j", v, T))
-        M[k, k] = alpha
-        V.append(v)
-    d = np.abs(np.diagonal(M))
-    if m and not d[-1] > 1e-10 * d[0]:
+    One BLAS thread for the call: threaded OpenBLAS took 0.2-1.1 s for this 128 x 149 step while the
+    other core was busy (a study's second worker), 0.7 ms at one thread (docs/architecture.md)."""
+    from scipy.linalg import lstsq     # 0.13 s to import: not for commands without statics
+    m = A.shape[0]
+    with one_thread():
+        dx, _, rank, _ = lstsq(A, -r, cond=1e-10, lapack_driver="gelsy", check_finite=False)
+    if rank < m or not np.all(np.isfinite(dx)):
         return None
-    b = -r[perm]
-    y = np.empty(m)
-    for k in range(m):          # R^T y = b
-        y[k] = (b[k] - np.einsum("i,i->", M[:k, k], y[:k])) / M[k, k]
-    z = np.zeros(n)
-    z[:m] = y
-    for k in range(m - 1, -1, -1):
-        zk = z[k:]
-        zk -= V[k] * (c[k] * np.einsum("i,i->", V[k], zk))
-    return z if np.all(np.isfinite(z)) else None
+    return dx
 
 
 def _gauss_newton(cm, y_ref, t, keep_velocity, free_states, tol, max_iter, W):
@@ -306,7 +278,8 @@ def _gauss_newton(cm, y_ref, t, keep_velocity, free_states, tol, max_iter, W):
         live = np.abs(Jac).max(axis=1) > 0
         dx = _min_norm_step(Jac[live], r[live])
         if dx is None:
-            dx = np.linalg.lstsq(Jac, -r, rcond=1e-12)[0]
+            with one_thread():
+                dx = np.linalg.lstsq(Jac, -r, rcond=1e-12)[0]
         step, r0 = 1.0, float(r @ r)
         rn = r
         while step > 1e-4:   # backtracking keeps Newton on the near side of contact kinks
