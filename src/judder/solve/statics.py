@@ -210,7 +210,7 @@ def _min_norm_step(A: np.ndarray, r: np.ndarray) -> np.ndarray | None:
 
     One BLAS thread for the call: threaded OpenBLAS took 0.2-1.1 s for this 128 x 149 step while the
     other core was busy (a study's second worker), 0.7 ms at one thread (docs/architecture.md)."""
-    from scipy.linalg import lstsq     # 0.13 s to import: not for commands without statics
+    from scipy.linalg import lstsq  # 0.13 s to import: not for commands without statics
     m = A.shape[0]
     with one_thread():
         dx, _, rank, _ = lstsq(A, -r, cond=1e-10, lapack_driver="gelsy", check_finite=False)
