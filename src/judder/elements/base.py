@@ -1,10 +1,18 @@
 """The element interface shared by every element family.
 
-An element acts between body ``i`` and body ``j`` (either may be ground). Its compiled kernel reads
-the body kinematics array ``kin`` (one row per body, ground last), the state vector ``y`` (for its own
-internal states), the inputs ``u`` and its parameter rows, and adds forces and torques (ground axes,
-torques about each body's centre of mass) into ``F``; it writes its internal-state derivatives into
-``ydot`` and its outputs (forces, deflections) into ``eout``.
+An element acts between body ``i`` and body ``j`` (either may be ground) and on any further bodies
+it declares (``Packed.extra_bodies``). Its compiled kernel reads the body kinematics array ``kin``
+(one row per body, ground last), the state vector ``y`` (its own internal states, and the states of
+other elements it declares in ``Packed.reads``), the inputs ``u`` and its parameter rows, and adds
+forces and torques (ground axes, torques about each body's centre of mass) into ``F`` of its declared
+bodies only; it writes its own internal-state derivatives into ``ydot`` and its outputs (forces,
+deflections) into ``eout``.
+
+What a kernel touches must be declared: the model compiler builds the Jacobian's sparsity pattern,
+the grouped finite differences and the structured Newton solve from the declaration, and an
+undeclared body or state gets a silently wrong Jacobian. The compiler writes the declared body
+indices (``body_slots``) and state indices (``read_slots``) into the family's ``ip`` columns, so the
+kernel reads them from there (``kin[ip[e, N_COMMON + slot]]``, ``y[ip[e, N_COMMON + slot]]``).
 
 Kernel signature (all families, so the model compiler can call any of them):
     kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout)
@@ -43,9 +51,26 @@ class Packed:
     tab: list[float] = field(default_factory=list)   # appended to the model table; ip may hold offsets
     tab_slots: list[int] = field(default_factory=list)  # indices into ip that hold offsets into tab
     nonsmooth: bool = False
-    # Newton scale (absolute) per internal state; empty: 1e-8 (a displacement in m). Angles give
-    # 1e-8 m over their lever arm, so their convergence means the same point motion as a body's.
+    # Newton scale (absolute) per internal state; empty: 1e-8 x state_typical (a displacement in m:
+    # 1e-8 m). Angles give 1e-8 m over their lever arm, so their convergence means the same point
+    # motion as a body's.
     state_scales: list[float] = field(default_factory=list)
+    # unit and typical magnitude of each internal state (empty: "m" and 1.0, a length). The typical
+    # magnitude sets the finite-difference step (1.5e-8 x max(|y|, typical)), the linearisation's
+    # step and the default Newton scale: a pressure in Pa is ~1e6, not 1.
+    state_units: list[str] = field(default_factory=list)
+    state_typical: list[float] = field(default_factory=list)
+    # further bodies the kernel touches (names or indices), each written by the compiler into the
+    # family ip column body_slots[k]
+    extra_bodies: list = field(default_factory=list)
+    body_slots: list[int] = field(default_factory=list)
+    # internal states of other elements the kernel reads, as "element.state", each written by the
+    # compiler (as a state index) into the family ip column read_slots[k]
+    reads: list[str] = field(default_factory=list)
+    read_slots: list[int] = field(default_factory=list)
+    # False: i and j are not two ends of a connector (an element that only owns states or acts
+    # through its extra bodies, such as a hydraulic chamber): i == j is then allowed
+    connects: bool = True
 
 
 @dataclass

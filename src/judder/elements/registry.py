@@ -23,6 +23,8 @@ _MODULES = [
     "judder.elements.wheel_bearing",
     "judder.elements.brake",
     "judder.elements.aero",
+    "judder.elements.hydraulic_chamber",
+    "judder.elements.hydraulic_cylinder",
 ]
 
 

@@ -32,15 +32,28 @@ _BODY_TYP = np.ones(NBS)
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
 
+_BODY_UNITS = ["m"] * 3 + [""] * 4 + ["m/s"] * 3 + ["rad/s"] * 3
+
+
 @dataclass
 class ElementInfo:
     name: str
     family: str
-    bodies: tuple[int, int]
+    bodies: tuple[int, ...]        # every body the element touches: i, j, then its extra bodies
     states: slice
     outputs: slice
     output_names: list[str]
     nonsmooth: bool = False
+    reads: tuple[int, ...] = ()    # indices of other elements' states its kernel reads
+
+
+@dataclass
+class StateBlock:
+    """Internal states the Newton solve eliminates together (contiguous): one element's, or those
+    of elements that read each other's states; ``bodies``: every body whose columns their rows
+    depend on or whose rows depend on them (the owners' and the readers' bodies; ground included)."""
+    states: slice
+    bodies: tuple[int, ...]
 
 
 @dataclass
@@ -72,6 +85,8 @@ class CompiledModel:
     model_hash: str
     JG: tuple = ()                 # sub-models for the grouped Jacobian (see _jacobian_groups)
     extra: dict = field(default_factory=dict)
+    state_units: list[str] = field(default_factory=list)
+    state_blocks: list[StateBlock] = field(default_factory=list)
 
     # -- compiled functions -------------------------------------------------------------------
     @property
@@ -201,8 +216,9 @@ def model_hash(model: Model) -> str:
     return canonical_hash(model)
 
 
-def compile_model(model: Model, file: str | None = None) -> CompiledModel:
-    """Compile a validated model description."""
+def compile_model(model: Model, file: str | None = None, jacobian: str = "auto") -> CompiledModel:
+    """Compile a validated model description. ``jacobian``: "auto" (grouped finite differences when
+    they are cheaper than the coloured ones), "grouped" or "coloured" (for tests)."""
     body_names = list(model.bodies)
     nb = len(body_names)
     bidx = {name: k for k, name in enumerate(body_names)}
@@ -230,23 +246,19 @@ def compile_model(model: Model, file: str | None = None) -> CompiledModel:
     iidx = {n: k for k, n in enumerate(input_names)}
     si, sp, stab = pack_signals(model.inputs, file)
 
-    # pack elements family by family
+    # pack elements family by family (outputs in that order); states are placed afterwards
     fams = list(families().values())
     by_family: dict[str, list[tuple[str, object]]] = {f.name: [] for f in fams}
     for ename, spec in model.elements.items():
         by_family[family_of(spec.type).name].append((ename, spec))
-    ip_rows, fp_rows, rng = [], [], np.zeros((len(fams), 2), dtype=np.int64)
+    rng = np.zeros((len(fams), 2), dtype=np.int64)
     tab: list[float] = []
-    infos: list[ElementInfo] = []
-    y0z: list[float] = []
-    sc_z: list[float] = []
-    typ_z: list[float] = []
-    n_state = NBS * nb
+    packed: list[tuple] = []           # (name, family, Packed, family ip, bodies, output start, i, j)
     n_out = 0
     out_names_all: list[str] = []
     out_units_all: list[str] = []
     for fk, fam in enumerate(fams):
-        rng[fk, 0] = len(ip_rows)
+        rng[fk, 0] = len(packed)
         for ename, spec in by_family[fam.name]:
             ctx = PackContext(model, bidx, poses, iidx, ename)
             try:
@@ -256,7 +268,7 @@ def compile_model(model: Model, file: str | None = None) -> CompiledModel:
                     exc.file = file
                 raise
             bi, bj = bidx[spec.i], bidx[spec.j]
-            if bi == bj:
+            if bi == bj and pk.connects:
                 raise ModelError(f"element connects body {spec.i!r} to itself", file=file,
                                  field=f"elements.{ename}")
             ip_f = list(pk.ip)
@@ -266,19 +278,37 @@ def compile_model(model: Model, file: str | None = None) -> CompiledModel:
             if len(ip_f) != fam.n_ip or len(pk.fp) != fam.n_fp:
                 raise RuntimeError(f"family {fam.name} packed {len(ip_f)}/{len(pk.fp)} parameters, "
                                    f"declared {fam.n_ip}/{fam.n_fp}")
-            ip_rows.append([bi, bj, n_state, n_out] + ip_f)
-            fp_rows.append(list(pk.fp))
-            infos.append(ElementInfo(ename, fam.name, (bi, bj), slice(n_state, n_state + pk.n_states),
-                                     slice(n_out, n_out + len(pk.outputs)), list(pk.outputs), pk.nonsmooth))
-            state_names += [f"{ename}.{s}" for s in pk.state_names]
-            y0z += list(pk.y0) if pk.y0 else [0.0] * pk.n_states
-            sc_z += list(pk.state_scales) if pk.state_scales else [1e-8] * pk.n_states
-            typ_z += [1.0] * pk.n_states
+            bodies = _declared_bodies(pk, ip_f, bi, bj, bidx, nb, ename, file)
+            packed.append((ename, fam, pk, ip_f, bodies, n_out, bi, bj))
             out_names_all += [f"{ename}.{o}" for o in pk.outputs]
             out_units_all += list(pk.output_units)
-            n_state += pk.n_states
             n_out += len(pk.outputs)
-        rng[fk, 1] = len(ip_rows)
+        rng[fk, 1] = len(packed)
+    start, reads, zgroups = _place_states(packed, NBS * nb, file)
+    n = NBS * nb + sum(p[2].n_states for p in packed)
+    y0 = np.concatenate([y0b, np.zeros(n - NBS * nb)])
+    sc_z = np.empty(n - NBS * nb)
+    typ_z = np.empty(n - NBS * nb)
+    unit_z = [""] * (n - NBS * nb)
+    names_z = [""] * (n - NBS * nb)
+    ip_rows, fp_rows, infos = [], [], []
+    for k, (ename, fam, pk, ip_f, bodies, o_out, bi, bj) in enumerate(packed):
+        s0, m = start[k], pk.n_states
+        for slot, q in zip(pk.read_slots, reads[k]):
+            ip_f[slot] = q
+        ip_rows.append([bi, bj, s0, o_out] + ip_f)
+        fp_rows.append(list(pk.fp))
+        infos.append(ElementInfo(ename, fam.name, bodies, slice(s0, s0 + m),
+                                 slice(o_out, o_out + len(pk.outputs)), list(pk.outputs), pk.nonsmooth,
+                                 reads=tuple(reads[k])))
+        z = slice(s0 - NBS * nb, s0 - NBS * nb + m)
+        typical = list(pk.state_typical) if pk.state_typical else [1.0] * m
+        names_z[z] = [f"{ename}.{s}" for s in pk.state_names]
+        y0[s0:s0 + m] = list(pk.y0) if pk.y0 else [0.0] * m
+        sc_z[z] = list(pk.state_scales) if pk.state_scales else [1e-8 * t for t in typical]
+        typ_z[z] = typical
+        unit_z[z] = list(pk.state_units) if pk.state_units else ["m"] * m
+    state_names += names_z
     wi = max([N_COMMON] + [len(r) for r in ip_rows])
     wf = max([1] + [len(r) for r in fp_rows])
     ip = np.zeros((len(ip_rows), wi), dtype=np.int64)
@@ -286,40 +316,133 @@ def compile_model(model: Model, file: str | None = None) -> CompiledModel:
     for k, (ri, rf) in enumerate(zip(ip_rows, fp_rows)):
         ip[k, :len(ri)] = ri
         fp[k, :len(rf)] = rf
-    n = n_state
-    y0 = np.concatenate([y0b, np.asarray(y0z, float)])
     M = (nb, bp, np.asarray(model.gravity, float), ip, fp, np.asarray(tab + [0.0]), rng, si, sp, stab)
 
-    # sparsity
+    pat = sparsity(nb, n, infos)
+    cptr, cidx, rptr, ridx = _colour(pat)
+
+    JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1, jacobian)
+    names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
+    sc = np.concatenate([_body_sc(bp[:nb]), sc_z])
+    typ = np.concatenate([np.tile(_BODY_TYP, nb), typ_z])
+    return CompiledModel(model=model, file=file, nb=nb, body_names=body_names, n=n, state_names=state_names,
+                         y0=y0, M=M, input_names=input_names,
+                         input_units=[model.inputs[k].dimension for k in input_names], elements=infos,
+                         channel_names=names, channel_units=units, chi=chi, chf=chf, pattern=pat, cptr=cptr,
+                         cidx=cidx, rptr=rptr, ridx=ridx, typ=typ, sc=sc, n_out=n_out,
+                         model_hash=model_hash(model), JG=JG, state_units=_BODY_UNITS * nb + unit_z,
+                         state_blocks=_state_blocks(zgroups, infos, nb))
+
+
+def _declared_bodies(pk, ip_f, bi, bj, bidx, nb, ename, file) -> tuple[int, ...]:
+    """i, j and the extra bodies an element declares (indices, ground = nb), the extra ones also
+    written into their ip columns."""
+    if len(pk.body_slots) != len(pk.extra_bodies):
+        raise RuntimeError(f"element {ename}: {len(pk.extra_bodies)} extra bodies, {len(pk.body_slots)} slots")
+    out = [bi] if bi == bj else [bi, bj]
+    for b, slot in zip(pk.extra_bodies, pk.body_slots):
+        if isinstance(b, str):
+            if b not in bidx:
+                raise ModelError(f"unknown body {b!r}", file=file, field=f"elements.{ename}")
+            b = bidx[b]
+        if not 0 <= int(b) <= nb:
+            raise ModelError(f"body index {b} out of range", file=file, field=f"elements.{ename}")
+        ip_f[slot] = int(b)
+        if int(b) not in out:
+            out.append(int(b))
+    return tuple(out)
+
+
+def _place_states(packed, n0, file):
+    """State offsets of the packed elements, their resolved reads (state indices) and the groups of
+    elements whose states are eliminated together. Elements whose states read each other's (a reader
+    with states of its own) form one group, placed contiguously at its first member; without such
+    reads every element keeps the family-by-family order."""
+    names = {p[0]: k for k, p in enumerate(packed)}
+    parent = list(range(len(packed)))
+
+    def root(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+    targets: list[list[tuple[int, int]]] = []
+    for k, (ename, _fam, pk, *_rest) in enumerate(packed):
+        if len(pk.read_slots) != len(pk.reads):
+            raise RuntimeError(f"element {ename}: {len(pk.reads)} reads, {len(pk.read_slots)} slots")
+        t = []
+        for ref in pk.reads:
+            owner, _, state = ref.rpartition(".")
+            o = names.get(owner)
+            if o is None:
+                raise ModelError(f"reads the state {ref!r} of an unknown element {owner!r}", file=file,
+                                 field=f"elements.{ename}")
+            if state not in packed[o][2].state_names:
+                raise ModelError(f"reads {ref!r}, but element {owner!r} has the states "
+                                 f"{packed[o][2].state_names}", file=file, field=f"elements.{ename}")
+            t.append((o, packed[o][2].state_names.index(state)))
+            if pk.n_states > 0:
+                parent[root(k)] = root(o)
+        targets.append(t)
+    start = [0] * len(packed)
+    groups: list[list[int]] = []
+    placed = set()
+    nxt = n0
+    for k, p in enumerate(packed):
+        if p[2].n_states == 0 or k in placed:
+            if p[2].n_states == 0:
+                start[k] = nxt
+            continue
+        g = [e for e in range(len(packed)) if packed[e][2].n_states > 0 and root(e) == root(k)]
+        for e in g:
+            start[e] = nxt
+            nxt += packed[e][2].n_states
+            placed.add(e)
+        groups.append(g)
+    reads = [[start[o] + q for o, q in t] for t in targets]
+    return start, reads, groups
+
+
+def _state_blocks(groups, infos, nb) -> list[StateBlock]:
+    """The Newton solve's blocks of internal states (see StateBlock)."""
+    out = []
+    for g in groups:
+        s0 = min(infos[e].states.start for e in g)
+        s1 = max(infos[e].states.stop for e in g)
+        bodies = list(infos[g[0]].bodies) if len(g) == 1 else []
+        for e in g:
+            bodies += [b for b in infos[e].bodies if b not in bodies]
+        for r in infos:             # the readers' bodies: their rows depend on these states
+            if any(s0 <= q < s1 for q in r.reads):
+                bodies += [b for b in r.bodies if b not in bodies and b < nb]
+        out.append(StateBlock(slice(s0, s1), tuple(bodies)))
+    return out
+
+
+def sparsity(nb: int, n: int, infos: list[ElementInfo]) -> np.ndarray:
+    """J[i, j] may be non-zero: each body's own block; for each element, the velocity rows of its
+    bodies and its own state rows against the columns of its bodies, its own states and the states it
+    reads."""
     pat = np.zeros((n, n), dtype=bool)
     for b in range(nb):
         pat[NBS * b:NBS * b + NBS, NBS * b:NBS * b + NBS] = True
     for e in infos:
         cols = [np.arange(NBS * b, NBS * b + NBS) for b in e.bodies if b < nb]
         cols.append(np.arange(e.states.start, e.states.stop))
+        cols.append(np.asarray(e.reads, dtype=np.int64))
         cols = np.concatenate(cols)
         rows = [np.arange(NBS * b + 7, NBS * b + NBS) for b in e.bodies if b < nb]
         rows.append(np.arange(e.states.start, e.states.stop))
         rows = np.concatenate(rows)
         pat[np.ix_(rows, cols)] = True
-    cptr, cidx, rptr, ridx = _colour(pat)
-
-    JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1)
-    names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
-    sc = np.concatenate([_body_sc(bp[:nb]), np.asarray(sc_z, float)])
-    typ = np.concatenate([np.tile(_BODY_TYP, nb), np.asarray(typ_z, float)])
-    return CompiledModel(model=model, file=file, nb=nb, body_names=body_names, n=n, state_names=state_names,
-                         y0=y0, M=M, input_names=input_names,
-                         input_units=[model.inputs[k].dimension for k in input_names], elements=infos,
-                         channel_names=names, channel_units=units, chi=chi, chf=chf, pattern=pat, cptr=cptr,
-                         cidx=cidx, rptr=rptr, ridx=ridx, typ=typ, sc=sc, n_out=n_out,
-                         model_hash=model_hash(model), JG=JG)
+    return pat
 
 
-def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours):
+def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto"):
     """Sub-models for the grouped Jacobian: per body, the rows of the elements acting on it (with its
-    13 columns); per element with internal states, its own row (with those columns). Rows are copies
-    (same state and output offsets); ``rngS[g]`` gives each family's rows of group g.
+    13 columns); per element with internal states, its own row and the rows of the elements that
+    read its states (with those columns). Rows are copies (same state and output offsets);
+    ``rngS[g]`` gives each family's rows of group g.
 
     Worth it when the coloured Jacobian needs many colours (a chassis meeting every element); for a
     small or chain-like model the coloured one is cheaper and is used (no groups)."""
@@ -329,17 +452,19 @@ def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours):
         fam_of[rng[f, 0]:rng[f, 1]] = f
     groups: list[tuple[list[int], list[int]]] = []
     for b in range(nb):
-        rows = [e for e in range(len(ip)) if ip[e, 0] == b or ip[e, 1] == b]
+        rows = [e for e in range(len(ip)) if b in infos[e].bodies]
         groups.append((rows, list(range(NBS * b, NBS * b + NBS))))
     for e, info in enumerate(infos):
         if info.states.stop > info.states.start:
-            groups.append(([e], list(range(info.states.start, info.states.stop))))
+            s = info.states
+            rows = [r for r in range(len(ip)) if r == e or any(s.start <= q < s.stop for q in infos[r].reads)]
+            groups.append((rows, list(range(s.start, s.stop))))
     # bodies each group's elements reach: their dynamics is all the group's columns can change
-    touched = [sorted({int(b) for e in rows for b in ip[e, :2] if b < nb} | ({g} if g < nb else set()))
+    touched = [sorted({b for e in rows for b in infos[e].bodies if b < nb} | ({g} if g < nb else set()))
                for g, (rows, _) in enumerate(groups)]
     # cost in (body + element) evaluations: grouped vs coloured
     grouped = sum((1 + len(c)) * (len(t) + len(r)) for (r, c), t in zip(groups, touched))
-    if grouped >= ncolours * (nb + len(ip)):
+    if mode == "coloured" or (mode == "auto" and grouped >= ncolours * (nb + len(ip))):
         groups, touched = [], []
     rows_all: list[int] = []
     rngS = np.zeros((max(len(groups), 1), nfam, 2), dtype=np.int64)

@@ -73,9 +73,9 @@ def state_map(cm: CompiledModel, y_ref: np.ndarray):
 
 def fd_steps(cm: CompiledModel) -> np.ndarray:
     """Central-difference steps in the reduced state: poses 1e-7 (m, rad), velocities 1e-6, internal
-    states 1e-7."""
-    nb, nz = cm.nb, cm.n - NBS * cm.nb
-    return np.concatenate([np.full(6 * nb, 1e-7), np.full(6 * nb, 1e-6), np.full(nz, 1e-7)])
+    states 1e-7 times their declared typical magnitude (a pressure in Pa: ~0.1 Pa)."""
+    nb = cm.nb
+    return np.concatenate([np.full(6 * nb, 1e-7), np.full(6 * nb, 1e-6), 1e-7 * cm.typ[NBS * nb:]])
 
 
 def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0,

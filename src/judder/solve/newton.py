@@ -150,9 +150,11 @@ def block_lu_solve(S, piv, order, latp, lati, b):
 @njit(cache=True)
 def schur_factor(J, beta, nb, NW):
     """Factorise G = I - beta J through its structure: the pose rows of a body depend on that body
-    only, the internal states of an element on themselves and its two bodies. Poses and internal
-    states are eliminated block by block, leaving a system in the 6 velocities per body whose
-    blocks are non-zero only for coupled bodies (adjp/adji), factorised block-sparse."""
+    only, a block of internal states (one element's, or those of elements reading each other's) on
+    itself and the bodies of its slots (lp/lv: 7 pose and 6 velocity columns per slot, -1 for none),
+    and only the velocity rows of those bodies depend on the block. Poses and internal states are
+    eliminated block by block, leaving a system in the 6 velocities per body whose blocks are
+    non-zero only for coupled bodies (adjp/adji), factorised block-sparse."""
     zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
                                                            NW[7], NW[8], NW[9], NW[10], NW[11])
     adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
@@ -188,8 +190,10 @@ def schur_factor(J, beta, nb, NW):
                     S[i, 6 * bj + c] = acc
             S[i, i] += 1.0
     mmax = Zi.shape[1]
+    npz = lp.shape[1]            # 7 per body slot
+    nvz = lv.shape[1]            # 6 per body slot
     Gz = np.empty((mmax, mmax))
-    GVZ = np.empty((12, mmax))
+    GVZ = np.empty((nvz, mmax))
     Yz = NW[23]
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
@@ -198,25 +202,25 @@ def schur_factor(J, beta, nb, NW):
             for j in range(m):
                 Gz[i, j] = -beta * J[z0 + i, z0 + j]
             Gz[i, i] += 1.0
-            for c in range(14):
+            for c in range(npz):
                 GZP[e, i, c] = -beta * J[z0 + i, _py(lp[e, c])] if lp[e, c] >= 0 else 0.0
-            for c in range(12):
+            for c in range(nvz):
                 GZV[e, i, c] = -beta * J[z0 + i, _vy(lv[e, c])] if lv[e, c] >= 0 else 0.0
         if not small_inv(Gz, Zi[e], m):
             return False
-        for r in range(12):
+        for r in range(nvz):
             for c in range(m):
                 GVZ[r, c] = -beta * J[_vy(lv[e, r]), z0 + c] if lv[e, r] >= 0 else 0.0
-        for r in range(12):
+        for r in range(nvz):
             for c in range(m):
                 acc = 0.0
                 for l in range(m):
                     acc += GVZ[r, l] * Zi[e, l, c]
                 We[e, r, c] = acc
-        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies); kept for the solve
+        # Y = G_ZV - G_ZP T (local: columns of the block's bodies); kept for the solve
         Y = Yz[e]
         for i in range(m):
-            for c in range(12):
+            for c in range(nvz):
                 side = c // 6
                 k = c % 6
                 acc = GZV[e, i, c]
@@ -225,10 +229,10 @@ def schur_factor(J, beta, nb, NW):
                     for l in range(7):
                         acc -= GZP[e, i, 7 * side + l] * T[b, l, k]
                 Y[i, c] = acc
-        for r in range(12):
+        for r in range(nvz):
             if lv[e, r] < 0:
                 continue
-            for c in range(12):
+            for c in range(nvz):
                 if lv[e, c] < 0:
                     continue
                 acc = 0.0
@@ -274,6 +278,8 @@ def schur_solve(r, nb, NW):
                     acc -= GVP[i, j] * a[j]
             rt[i] = acc
     mmax = Zi.shape[1]
+    nside = lp.shape[1] // 7
+    nvz = lv.shape[1]
     bz = np.empty(mmax)
     Yz, BZ = NW[23], NW[24]
     for e in range(zblk.shape[0]):
@@ -281,14 +287,14 @@ def schur_solve(r, nb, NW):
         m = zblk[e, 1]
         for i in range(m):
             acc = r[z0 + i]
-            for side in range(2):      # the pose columns of a body are consecutive (lp)
+            for side in range(nside):      # the pose columns of a body are consecutive (lp)
                 p0 = lp[e, 7 * side]
                 if p0 >= 0:
                     for c in range(7 * side, 7 * side + 7):
                         acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
             bz[i] = acc
             BZ[e, i] = acc
-        for q in range(12):
+        for q in range(nvz):
             if lv[e, q] >= 0:
                 acc = 0.0
                 for l in range(m):
@@ -312,10 +318,10 @@ def schur_solve(r, nb, NW):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
         # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
-        # Y v (Y = G_ZV - G_ZP T from the factorisation; 12 products a row instead of 26)
+        # Y v (Y = G_ZV - G_ZP T from the factorisation; 6 products a body instead of 13)
         for i in range(m):
             acc = BZ[e, i]
-            for side in range(2):      # the velocity columns of a body are consecutive (lv)
+            for side in range(nside):      # the velocity columns of a body are consecutive (lv)
                 v0 = lv[e, 6 * side]
                 if v0 >= 0:
                     for c in range(6 * side, 6 * side + 6):

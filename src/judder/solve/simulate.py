@@ -143,19 +143,23 @@ def _progress_bar(enabled: bool | None):
 
 
 def newton_workspace(cm: CompiledModel) -> tuple:
-    """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/kernels.py): the
-    internal-state blocks of the elements with the pose/velocity columns of their two bodies."""
+    """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/newton.py): the
+    internal-state blocks (``cm.state_blocks``: one element's states, or the states of elements that
+    read each other's, eliminated together) with the pose/velocity columns of every body they
+    couple to. Blocks reach 2 bodies (slots for ground stay -1) unless an element declares more."""
     nb = cm.nb
-    blocks = [e for e in cm.elements if e.states.stop > e.states.start]
+    blocks = cm.state_blocks
     nblk = len(blocks)
-    mmax = max([e.states.stop - e.states.start for e in blocks] + [1])
+    mmax = max([b.states.stop - b.states.start for b in blocks] + [1])
+    nside = max([len(b.bodies) for b in blocks] + [2])
     zblk = np.zeros((nblk, 4), dtype=np.int64)
-    lp = -np.ones((nblk, 14), dtype=np.int64)
-    lv = -np.ones((nblk, 12), dtype=np.int64)
-    for k, e in enumerate(blocks):
-        bi, bj = e.bodies
-        zblk[k] = [e.states.start, e.states.stop - e.states.start, bi if bi < nb else -1, bj if bj < nb else -1]
-        for side, b in enumerate((bi, bj)):
+    lp = -np.ones((nblk, 7 * nside), dtype=np.int64)
+    lv = -np.ones((nblk, 6 * nside), dtype=np.int64)
+    for k, blk in enumerate(blocks):
+        bi, bj = (blk.bodies + (nb, nb))[:2]
+        zblk[k] = [blk.states.start, blk.states.stop - blk.states.start, bi if bi < nb else -1,
+                   bj if bj < nb else -1]
+        for side, b in enumerate(blk.bodies):
             if b < nb:
                 lp[k, 7 * side:7 * side + 7] = 7 * b + np.arange(7)
                 lv[k, 6 * side:6 * side + 6] = 6 * b + np.arange(6)
@@ -166,12 +170,13 @@ def newton_workspace(cm: CompiledModel) -> tuple:
     adji = np.asarray([b for a in adj for b in sorted(a)], dtype=np.int64)
     latp = np.concatenate([[0], np.cumsum([len(v) for v in later])]).astype(np.int64)
     lati = np.asarray([b for v in later for b in v], dtype=np.int64)
+    nz = max(nblk, 1)
     return (zblk, lp, lv, np.zeros((max(nb, 1), 7, 7)), np.zeros((max(nb, 1), 7, 6)), np.zeros((nV, nP)),
-            np.zeros((nV, nV)), np.zeros(nV, dtype=np.int64), np.zeros((max(nblk, 1), mmax, mmax)),
-            np.zeros((max(nblk, 1), mmax, 14)), np.zeros((max(nblk, 1), mmax, 12)),
-            np.zeros((max(nblk, 1), 12, mmax)), adjp, adji, np.asarray(order, dtype=np.int64), latp, lati,
+            np.zeros((nV, nV)), np.zeros(nV, dtype=np.int64), np.zeros((nz, mmax, mmax)),
+            np.zeros((nz, mmax, 7 * nside)), np.zeros((nz, mmax, 6 * nside)),
+            np.zeros((nz, 6 * nside, mmax)), adjp, adji, np.asarray(order, dtype=np.int64), latp, lati,
             row_scale(cm), np.zeros((max(nb, 1), 4)), *partial_refresh_map(cm, adj),
-            np.zeros((max(nblk, 1), mmax, 12)), np.zeros((max(nblk, 1), mmax)))
+            np.zeros((nz, mmax, 6 * nside)), np.zeros((nz, mmax)))
 
 
 def _csr(lists) -> tuple[np.ndarray, np.ndarray]:
@@ -191,18 +196,19 @@ def partial_refresh_map(cm: CompiledModel, adj: list[set[int]]) -> tuple:
         return z, z[:0], z, z[:0]
     with_states = [e for e in cm.elements if e.states.stop > e.states.start]
     egroup = {e.name: nb + k for k, e in enumerate(with_states)}
+    reach = _state_reach(cm)
 
     def around(own, extra):
         B = set().union(own, *(adj[b] for b in own))
-        g = set(B) | extra | {egroup[e.name] for e in with_states if any(b in B for b in e.bodies)}
+        g = set(B) | extra | {egroup[e.name] for e in with_states if any(b in B for b in reach[e.name])}
         return sorted(g), sorted(set().union(B, *(adj[b] for b in B)))
     # the same for every state of one body or one element: made once each (a model's set-up time)
     per_state: list = [None] * cm.n
     for b in range(nb):
         per_state[13 * b:13 * b + 13] = [around({b}, set())] * 13
     for e in with_states:
-        per_state[e.states] = [around({b for b in e.bodies if b < nb}, {egroup[e.name]})] * (e.states.stop
-                                                                                            - e.states.start)
+        per_state[e.states] = [around({b for b in reach[e.name] if b < nb}, {egroup[e.name]})] * (
+            e.states.stop - e.states.start)
     return (*_csr([p[0] for p in per_state]), *_csr([p[1] for p in per_state]))
 
 
@@ -222,12 +228,24 @@ def body_coupling(cm: CompiledModel) -> list[set[int]]:
     nbs = 13 * nb
     P = cm.pattern[:nbs, :nbs].reshape(nb, 13, nb, 13).any(axis=(1, 3))
     adj = [set(np.flatnonzero(P[b] | P[:, b]).tolist()) | {b} for b in range(nb)]
-    for e in cm.elements:
-        bi, bj = e.bodies
-        if bi < nb and bj < nb:
-            adj[bi].add(bj)
-            adj[bj].add(bi)
+    for blk in cm.state_blocks:   # eliminating a block of states couples all of its bodies
+        bs = [b for b in blk.bodies if b < nb]
+        for b in bs:
+            adj[b].update(bs)
     return adj
+
+
+def _state_reach(cm: CompiledModel) -> dict[str, tuple[int, ...]]:
+    """Per element with states: its bodies and the bodies of the elements reading its states."""
+    out = {}
+    for e in cm.elements:
+        if e.states.stop > e.states.start:
+            bs = list(e.bodies)
+            for r in cm.elements:
+                if any(e.states.start <= q < e.states.stop for q in r.reads):
+                    bs += [b for b in r.bodies if b not in bs]
+            out[e.name] = tuple(bs)
+    return out
 
 
 def elimination_order(adj: list[set[int]]) -> tuple[list[int], list[list[int]]]:
