@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from judder.mbs.codegen import compiled_module
+from judder.mbs.compile import StateBlock
 from judder.solve.simulate import newton_workspace
 
 
@@ -22,6 +23,7 @@ class _CM:
         self.M = (nb, bp)
         self.n = J.shape[0]
         self.JG = (None, None, None, np.zeros(1, dtype=np.int64))    # coloured Jacobian: no groups
+        self.state_blocks = [StateBlock(e.states, tuple(e.bodies)) for e in elements]
 
 
 def _masses(nb):
@@ -77,12 +79,16 @@ def _hub_and_chains(b, c):
     return b == 0 or c == 0 or abs(b - c) <= 1 and (b - 1) // 3 == (c - 1) // 3
 
 
-@pytest.mark.parametrize("nb, coupled", [(4, lambda b, c: True), (7, _hub_and_chains)])
-def test_schur_solve_equals_dense_solve(nb, coupled):
+@pytest.mark.parametrize("nb, coupled, wide", [(4, lambda b, c: True, False), (7, _hub_and_chains, False),
+                                               (7, _hub_and_chains, True)])
+def test_schur_solve_equals_dense_solve(nb, coupled, wide):
     """Fully coupled bodies, and a sparse body graph whose block LU fills in (the chains' ends
-    meet through the hub) and pivots inside diagonal blocks."""
+    meet through the hub) and pivots inside diagonal blocks; ``wide``: blocks of states spanning 3
+    and 4 bodies (a hydraulic chamber between two cylinders), coupling bodies of different chains."""
     rng = np.random.default_rng(3)
     spec = [(3, (0, 1)), (6, (2, nb)), (1, (3, 1)), (2, (nb, 0))]   # (states, bodies); nb = ground
+    if wide:
+        spec += [(1, (nb, 3, 4, 6)), (2, (2, 5, 1))]
     blocks, elements, z0 = [], [], 13 * nb
     for m, bodies in spec:
         blocks.append((z0, m, bodies))
