@@ -23,6 +23,13 @@ rhs_elements = None  # and to its element part (forces on the kinematics already
 
 # --- BEGIN KERNELS ---
 
+# entries of the integrator's statistics array (``integrate``'s ``stats``; names in STATS_NAMES)
+ST_STEPS, ST_RHS, ST_JACOBIANS, ST_FACTORISATIONS, ST_NEWTON_FAILURES, ST_STEP_REDUCTIONS = 0, 1, 2, 3, 4, 5
+ST_STATUS, ST_WORST, ST_NEWTON_ITERATIONS, ST_PARTIAL = 6, 7, 8, 9
+N_STATS = 10
+STATS_NAMES = ("steps", "rhs_calls", "jacobians", "factorisations", "newton_failures", "step_reductions",
+               "status", "worst_state", "newton_iterations", "partial_jacobians")
+
 
 @njit(cache=True)
 def f_eval(t, y, M, W, du, ydot):
@@ -281,9 +288,9 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     maxhalf = iopt[1]
     jac_age_max = iopt[2]
     rtol = fopt[0]
-    qJ = NW[18]
-    RG = (NW[19], NW[20])
-    RB = (NW[21], NW[22])
+    qJ = NW.qJ
+    RG = (NW.rg_ptr, NW.rg_idx)
+    RB = (NW.rb_ptr, NW.rb_idx)
     iw = 0
     du = np.zeros(0)
     hnm1 = hist[0]
@@ -297,9 +304,9 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     jac_age = int(hist[4])      # kept across calls: a controller splits the run into short calls
     if hist[1] == 0.0:
         f_eval(t, yn, M, W, du, f)
-        stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
+        stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
         record_quaternions(yn, nb, qJ)
-        stats[2] += 1
+        stats[ST_JACOBIANS] += 1
         hist[1] = 1.0
         hist[2] = -1.0
         jac_age = 0
@@ -339,18 +346,18 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                         ypred[i] = y[i]
                 if abs(beta - beta_f) > 1e-9 * beta:  # rounding of the last sub-step must not refactor
                     if not schur_factor(J, beta, nb, NW):
-                        stats[6] = 1
+                        stats[ST_STATUS] = 1
                         hist[2] = -1.0
                         return t
                     beta_f = beta
-                    stats[3] += 1
+                    stats[ST_FACTORISATIONS] += 1
                 err_prev = 0.0
                 conv = False
                 finite = True
                 for it in range(maxit):
                     f_eval(t + hs, y, M, W, du, f)
-                    stats[1] += 1
-                    stats[8] += 1
+                    stats[ST_RHS] += 1
+                    stats[ST_NEWTON_ITERATIONS] += 1
                     for i in range(n):
                         r[i] = -(y[i] - a[i] - beta * f[i])
                     transport(r, y, nb, qJ, False)
@@ -385,8 +392,8 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                     if it >= 4 and it < 6 and partial_ok(iw, y, nb, qJ, RB):
                         # slow near one body (a contact or friction switch): renew the columns
                         # around it now, cheaply, rather than the whole Jacobian later
-                        stats[1] += jacobian_part(t + hs, y, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
-                        stats[9] += 1
+                        stats[ST_RHS] += jacobian_part(t + hs, y, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
+                        stats[ST_PARTIAL] += 1
                         beta_f = -1.0
                     if it >= 6:
                         # very slow: refresh before the next step. (On the car, a fresh Jacobian
@@ -394,27 +401,27 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                         # switches: refreshing on moderate slowness only costs Jacobians.)
                         jac_age = jac_age_max
                     break
-                stats[4] += 1
+                stats[ST_NEWTON_FAILURES] += 1
                 if not fresh and not part_tried and finite and partial_ok(iw, ypred, nb, qJ, RB):
                     # first the columns around the worst state, at the predictor (the new contact
                     # or stick state, where the old Jacobian's state is what failed)
-                    stats[1] += jacobian_part(t + hs, ypred, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
-                    stats[9] += 1
+                    stats[ST_RHS] += jacobian_part(t + hs, ypred, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
+                    stats[ST_PARTIAL] += 1
                     part_tried = True
                     beta_f = -1.0
                     continue
                 if not fresh:
                     f_eval(t, yn, M, W, du, f)
-                    stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
+                    stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                     record_quaternions(yn, nb, qJ)
-                    stats[2] += 1
+                    stats[ST_JACOBIANS] += 1
                     jac_age = 0
                     fresh = True
                     beta_f = -1.0
                     continue
                 hs *= 0.5
                 hcur = hs
-                stats[5] += 1
+                stats[ST_STEP_REDUCTIONS] += 1
                 if hs < h * 0.5 ** maxhalf:
                     # worst state: largest scaled residual of the last iterate
                     worst = 0
@@ -426,8 +433,8 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                         if e > wv:
                             wv = e
                             worst = i
-                    stats[6] = 1 if finite else 2
-                    stats[7] = worst
+                    stats[ST_STATUS] = 1 if finite else 2
+                    stats[ST_WORST] = worst
                     for i in range(n):  # the last good state, for the culprit search
                         yout[yout.shape[0] - 1, i] = yn[i]
                     return t
@@ -437,15 +444,15 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
                 yn[i] = y[i]
             hnm1 = hs
             t = t + hs
-            stats[0] += 1
+            stats[ST_STEPS] += 1
             jac_age += 1
             if hcur < h:
                 hcur = min(h, 2.0 * hcur)
             if jac_age >= jac_age_max:
                 f_eval(t, yn, M, W, du, f)
-                stats[1] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
+                stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                 record_quaternions(yn, nb, qJ)
-                stats[2] += 1
+                stats[ST_JACOBIANS] += 1
                 jac_age = 0
                 beta_f = -1.0
         t = tt
@@ -454,7 +461,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
             yout[k, :] = yn
         else:
             yout[0, :] = yn
-    stats[6] = 0
+    stats[ST_STATUS] = 0
     hist[0] = hnm1
     hist[2] = beta_f
     hist[3] = hcur

@@ -8,8 +8,40 @@ to the generated model module, next to the integrator that calls it.
 
 import math
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
+
+
+class NewtonWorkspace(NamedTuple):
+    """Arrays of the structured Newton solve (made by ``judder.solve.simulate.newton_workspace``);
+    Numba compiles attribute access to the same code as a positional tuple."""
+    zblk: np.ndarray      # per state block: first state, size, first two bodies (-1: ground)
+    lp: np.ndarray        # per block: P-space columns of its body slots (7 a slot, -1 none)
+    lv: np.ndarray        # per block: V-space columns (6 a slot)
+    Ppi: np.ndarray       # per body: inverse of its 7x7 pose block
+    T: np.ndarray         # per body: Ppi times the pose-velocity block
+    GVP: np.ndarray       # velocity rows against pose columns
+    S: np.ndarray         # the reduced velocity system and its block LU factors
+    spiv: np.ndarray      # its pivots
+    Zi: np.ndarray        # per block: inverse of its state block
+    GZP: np.ndarray
+    GZV: np.ndarray
+    We: np.ndarray        # G_VZ Zi
+    adjp: np.ndarray      # coupled bodies (CSR)
+    adji: np.ndarray
+    order: np.ndarray     # block elimination order
+    latp: np.ndarray      # filled pattern (CSR)
+    lati: np.ndarray
+    ms: np.ndarray        # row scales (mass, inertia) of the velocity rows
+    qJ: np.ndarray        # body quaternions at the Jacobian
+    rg_ptr: np.ndarray    # per state: Jacobian groups a partial renewal takes (CSR)
+    rg_idx: np.ndarray
+    rb_ptr: np.ndarray    # per state: bodies those columns reach (CSR)
+    rb_idx: np.ndarray
+    Yz: np.ndarray        # per block: G_ZV - G_ZP T
+    BZ: np.ndarray        # per block: forward-pass right-hand side
 
 # --- BEGIN KERNELS ---
 
@@ -155,9 +187,9 @@ def schur_factor(J, beta, nb, NW):
     and only the velocity rows of those bodies depend on the block. Poses and internal states are
     eliminated block by block, leaving a system in the 6 velocities per body whose blocks are
     non-zero only for coupled bodies (adjp/adji), factorised block-sparse."""
-    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
-                                                           NW[7], NW[8], NW[9], NW[10], NW[11])
-    adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW.zblk, NW.lp, NW.lv, NW.Ppi, NW.T, NW.GVP, NW.S,
+                                                           NW.spiv, NW.Zi, NW.GZP, NW.GZV, NW.We)
+    adjp, adji, order, latp, lati = NW.adjp, NW.adji, NW.order, NW.latp, NW.lati
     Gb = np.empty((7, 7))
     for b in range(nb):
         o = 13 * b
@@ -194,7 +226,7 @@ def schur_factor(J, beta, nb, NW):
     nvz = lv.shape[1]            # 6 per body slot
     Gz = np.empty((mmax, mmax))
     GVZ = np.empty((nvz, mmax))
-    Yz = NW[23]
+    Yz = NW.Yz
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
@@ -239,7 +271,7 @@ def schur_factor(J, beta, nb, NW):
                 for l in range(m):
                     acc += We[e, r, l] * Y[l, c]
                 S[lv[e, r], lv[e, c]] -= acc
-    ms = NW[17]
+    ms = NW.ms
     for bi in range(nb):         # the coupled blocks only: fill positions are still zero
         for k in range(6):
             i = 6 * bi + k
@@ -254,9 +286,9 @@ def schur_factor(J, beta, nb, NW):
 @njit(cache=True)
 def schur_solve(r, nb, NW):
     """Solve G d = r in place with the factors of ``schur_factor``."""
-    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
-                                                      NW[7], NW[8], NW[9], NW[11])
-    adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, We = (NW.zblk, NW.lp, NW.lv, NW.Ppi, NW.T, NW.GVP, NW.S,
+                                                      NW.spiv, NW.Zi, NW.GZP, NW.We)
+    adjp, adji, order, latp, lati = NW.adjp, NW.adji, NW.order, NW.latp, NW.lati
     nP = 7 * nb
     nV = 6 * nb
     a = np.empty(nP)
@@ -281,7 +313,7 @@ def schur_solve(r, nb, NW):
     nside = lp.shape[1] // 7
     nvz = lv.shape[1]
     bz = np.empty(mmax)
-    Yz, BZ = NW[23], NW[24]
+    Yz, BZ = NW.Yz, NW.BZ
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
@@ -300,7 +332,7 @@ def schur_solve(r, nb, NW):
                 for l in range(m):
                     acc += We[e, q, l] * bz[l]
                 rt[lv[e, q]] -= acc
-    ms = NW[17]
+    ms = NW.ms
     for i in range(nV):
         rt[i] *= ms[i]
     block_lu_solve(S, spiv, order, latp, lati, rt)

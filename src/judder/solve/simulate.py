@@ -17,6 +17,8 @@ import numpy as np
 from judder.errors import ModelError, SimulationError
 from judder.mbs.compile import CompiledModel, compile_model
 from judder.model.schema import Model
+from judder.solve.kernels import N_STATS, ST_NEWTON_ITERATIONS, ST_PARTIAL, ST_STATUS, ST_WORST, STATS_NAMES
+from judder.solve.newton import NewtonWorkspace
 
 
 @dataclass
@@ -142,7 +144,7 @@ def _progress_bar(enabled: bool | None):
                     TimeRemainingColumn(), transient=True)
 
 
-def newton_workspace(cm: CompiledModel) -> tuple:
+def newton_workspace(cm: CompiledModel) -> NewtonWorkspace:
     """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/newton.py): the
     internal-state blocks (``cm.state_blocks``: one element's states, or the states of elements that
     read each other's, eliminated together) with the pose/velocity columns of every body they
@@ -171,12 +173,14 @@ def newton_workspace(cm: CompiledModel) -> tuple:
     latp = np.concatenate([[0], np.cumsum([len(v) for v in later])]).astype(np.int64)
     lati = np.asarray([b for v in later for b in v], dtype=np.int64)
     nz = max(nblk, 1)
-    return (zblk, lp, lv, np.zeros((max(nb, 1), 7, 7)), np.zeros((max(nb, 1), 7, 6)), np.zeros((nV, nP)),
-            np.zeros((nV, nV)), np.zeros(nV, dtype=np.int64), np.zeros((nz, mmax, mmax)),
-            np.zeros((nz, mmax, 7 * nside)), np.zeros((nz, mmax, 6 * nside)),
-            np.zeros((nz, 6 * nside, mmax)), adjp, adji, np.asarray(order, dtype=np.int64), latp, lati,
-            row_scale(cm), np.zeros((max(nb, 1), 4)), *partial_refresh_map(cm, adj),
-            np.zeros((nz, mmax, 6 * nside)), np.zeros((nz, mmax)))
+    rg_ptr, rg_idx, rb_ptr, rb_idx = partial_refresh_map(cm, adj)
+    return NewtonWorkspace(
+        zblk=zblk, lp=lp, lv=lv, Ppi=np.zeros((max(nb, 1), 7, 7)), T=np.zeros((max(nb, 1), 7, 6)),
+        GVP=np.zeros((nV, nP)), S=np.zeros((nV, nV)), spiv=np.zeros(nV, dtype=np.int64),
+        Zi=np.zeros((nz, mmax, mmax)), GZP=np.zeros((nz, mmax, 7 * nside)), GZV=np.zeros((nz, mmax, 6 * nside)),
+        We=np.zeros((nz, 6 * nside, mmax)), adjp=adjp, adji=adji, order=np.asarray(order, dtype=np.int64),
+        latp=latp, lati=lati, ms=row_scale(cm), qJ=np.zeros((max(nb, 1), 4)), rg_ptr=rg_ptr, rg_idx=rg_idx,
+        rb_ptr=rb_ptr, rb_idx=rb_idx, Yz=np.zeros((nz, mmax, 6 * nside)), BZ=np.zeros((nz, mmax)))
 
 
 def _csr(lists) -> tuple[np.ndarray, np.ndarray]:
@@ -191,7 +195,7 @@ def partial_refresh_map(cm: CompiledModel, adj: list[set[int]]) -> tuple:
     bodies whose rows those columns reach (they must not have turned since the Jacobian).
     Empty when the model uses the coloured Jacobian."""
     nb = cm.nb
-    if len(cm.JG[3]) <= 1:
+    if len(cm.JG[3]) <= 1:         # gptr: one group or none
         z = np.zeros(1, dtype=np.int64)
         return z, z[:0], z, z[:0]
     with_states = [e for e in cm.elements if e.states.stop > e.states.start]
@@ -278,7 +282,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0])   # h_{n-1}, have J, beta of G, h, J age
     J = np.empty((n, n))
     NW = newton_workspace(cm)
-    stats = np.zeros(10, dtype=np.int64)
+    stats = np.zeros(N_STATS, dtype=np.int64)
     iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age], dtype=np.int64)
     fopt = np.array([opt.rtol])
     # chunks of output samples
@@ -312,11 +316,12 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
             t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
                                cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
-            if stats[6] != 0:
-                elem = cm.culprit(t + h, Yc[-1], int(stats[7]))   # forces just after the last good state
+            if stats[ST_STATUS] != 0:
+                worst = int(stats[ST_WORST])
+                elem = cm.culprit(t + h, Yc[-1], worst)   # forces just after the last good state
                 why = ("Newton iteration did not converge after reducing the step "
-                       f"{opt.max_halvings} times" if stats[6] == 1 else "the state became non-finite")
-                raise SimulationError(f"{why} (largest residual in {cm.state_names[int(stats[7])]})",
+                       f"{opt.max_halvings} times" if stats[ST_STATUS] == 1 else "the state became non-finite")
+                raise SimulationError(f"{why} (largest residual in {cm.state_names[worst]})",
                                       time=t, element=elem)
             k = k1
             if bar is not None:
@@ -327,10 +332,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
         if controller is not None:   # the model's own signals come back for the next run
             cm.M[7][:] = saved[0]
             cm.M[8][:] = saved[1]
-    names = ["steps", "rhs_calls", "jacobians", "factorisations", "newton_failures", "step_reductions"]
-    d = {k: int(v) for k, v in zip(names, stats[:6])}
-    d["newton_iterations"] = int(stats[8])
-    d["partial_jacobians"] = int(stats[9])
+    d = {k: int(v) for k, v in zip(STATS_NAMES[:ST_STATUS], stats[:ST_STATUS])}
+    d[STATS_NAMES[ST_NEWTON_ITERATIONS]] = int(stats[ST_NEWTON_ITERATIONS])
+    d[STATS_NAMES[ST_PARTIAL]] = int(stats[ST_PARTIAL])
     d["compile_or_load_s"] = compile_s
     d["loop_wall_s"] = _time.perf_counter() - wall0
     return out, Y, d
