@@ -311,27 +311,14 @@ def schur_solve(r, nb, NW):
             rt[i] = acc
     mmax = Zi.shape[1]
     nside = lp.shape[1] // 7
-    nvz = lv.shape[1]
     bz = np.empty(mmax)
     Yz, BZ = NW.Yz, NW.BZ
+    # two body slots (every block of two-body elements) with a literal count, unrolled as before
     for e in range(zblk.shape[0]):
-        z0 = zblk[e, 0]
-        m = zblk[e, 1]
-        for i in range(m):
-            acc = r[z0 + i]
-            for side in range(nside):      # the pose columns of a body are consecutive (lp)
-                p0 = lp[e, 7 * side]
-                if p0 >= 0:
-                    for c in range(7 * side, 7 * side + 7):
-                        acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
-            bz[i] = acc
-            BZ[e, i] = acc
-        for q in range(nvz):
-            if lv[e, q] >= 0:
-                acc = 0.0
-                for l in range(m):
-                    acc += We[e, q, l] * bz[l]
-                rt[lv[e, q]] -= acc
+        if nside == 2:
+            _forward_block(e, r, a, rt, bz, zblk, lp, lv, GZP, We, BZ, 2)
+        else:
+            _forward_block(e, r, a, rt, bz, zblk, lp, lv, GZP, We, BZ, nside)
     ms = NW.ms
     for i in range(nV):
         rt[i] *= ms[i]
@@ -347,23 +334,54 @@ def schur_solve(r, nb, NW):
         for k in range(6):
             r[o + 7 + k] = rt[6 * b + k]
     for e in range(zblk.shape[0]):
-        z0 = zblk[e, 0]
-        m = zblk[e, 1]
-        # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
-        # Y v (Y = G_ZV - G_ZP T from the factorisation; 6 products a body instead of 13)
-        for i in range(m):
-            acc = BZ[e, i]
-            for side in range(nside):      # the velocity columns of a body are consecutive (lv)
-                v0 = lv[e, 6 * side]
-                if v0 >= 0:
-                    for c in range(6 * side, 6 * side + 6):
-                        acc -= Yz[e, i, c] * rt[v0 + c - 6 * side]
-            bz[i] = acc
-        for i in range(m):
+        if nside == 2:
+            _back_block(e, r, rt, bz, zblk, lv, Yz, Zi, BZ, 2)
+        else:
+            _back_block(e, r, rt, bz, zblk, lv, Yz, Zi, BZ, nside)
+
+
+@njit(cache=True, inline="always")
+def _forward_block(e, r, a, rt, bz, zblk, lp, lv, GZP, We, BZ, nside):
+    """Forward pass of state block e: b_z = r_z - G_ZP a, and rt -= W b_z on its bodies' rows."""
+    z0 = zblk[e, 0]
+    m = zblk[e, 1]
+    for i in range(m):
+        acc = r[z0 + i]
+        for side in range(nside):      # the pose columns of a body are consecutive (lp)
+            p0 = lp[e, 7 * side]
+            if p0 >= 0:
+                for c in range(7 * side, 7 * side + 7):
+                    acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
+        bz[i] = acc
+        BZ[e, i] = acc
+    for q in range(6 * nside):
+        if lv[e, q] >= 0:
             acc = 0.0
             for l in range(m):
-                acc += Zi[e, i, l] * bz[l]
-            r[z0 + i] = acc
+                acc += We[e, q, l] * bz[l]
+            rt[lv[e, q]] -= acc
+
+
+@njit(cache=True, inline="always")
+def _back_block(e, r, rt, bz, zblk, lv, Yz, Zi, BZ, nside):
+    """Back substitution of state block e from the velocities rt."""
+    z0 = zblk[e, 0]
+    m = zblk[e, 1]
+    # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
+    # Y v (Y = G_ZV - G_ZP T from the factorisation; 6 products a body instead of 13)
+    for i in range(m):
+        acc = BZ[e, i]
+        for side in range(nside):      # the velocity columns of a body are consecutive (lv)
+            v0 = lv[e, 6 * side]
+            if v0 >= 0:
+                for c in range(6 * side, 6 * side + 6):
+                    acc -= Yz[e, i, c] * rt[v0 + c - 6 * side]
+        bz[i] = acc
+    for i in range(m):
+        acc = 0.0
+        for l in range(m):
+            acc += Zi[e, i, l] * bz[l]
+        r[z0 + i] = acc
 
 
 @njit(cache=True)
