@@ -8,8 +8,40 @@ to the generated model module, next to the integrator that calls it.
 
 import math
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
+
+
+class NewtonWorkspace(NamedTuple):
+    """Arrays of the structured Newton solve (made by ``judder.solve.simulate.newton_workspace``);
+    Numba compiles attribute access to the same code as a positional tuple."""
+    zblk: np.ndarray      # per state block: first state, size, first two bodies (-1: ground)
+    lp: np.ndarray        # per block: P-space columns of its body slots (7 a slot, -1 none)
+    lv: np.ndarray        # per block: V-space columns (6 a slot)
+    Ppi: np.ndarray       # per body: inverse of its 7x7 pose block
+    T: np.ndarray         # per body: Ppi times the pose-velocity block
+    GVP: np.ndarray       # velocity rows against pose columns
+    S: np.ndarray         # the reduced velocity system and its block LU factors
+    spiv: np.ndarray      # its pivots
+    Zi: np.ndarray        # per block: inverse of its state block
+    GZP: np.ndarray
+    GZV: np.ndarray
+    We: np.ndarray        # G_VZ Zi
+    adjp: np.ndarray      # coupled bodies (CSR)
+    adji: np.ndarray
+    order: np.ndarray     # block elimination order
+    latp: np.ndarray      # filled pattern (CSR)
+    lati: np.ndarray
+    ms: np.ndarray        # row scales (mass, inertia) of the velocity rows
+    qJ: np.ndarray        # body quaternions at the Jacobian
+    rg_ptr: np.ndarray    # per state: Jacobian groups a partial renewal takes (CSR)
+    rg_idx: np.ndarray
+    rb_ptr: np.ndarray    # per state: bodies those columns reach (CSR)
+    rb_idx: np.ndarray
+    Yz: np.ndarray        # per block: G_ZV - G_ZP T
+    BZ: np.ndarray        # per block: forward-pass right-hand side
 
 # --- BEGIN KERNELS ---
 
@@ -150,12 +182,14 @@ def block_lu_solve(S, piv, order, latp, lati, b):
 @njit(cache=True)
 def schur_factor(J, beta, nb, NW):
     """Factorise G = I - beta J through its structure: the pose rows of a body depend on that body
-    only, the internal states of an element on themselves and its two bodies. Poses and internal
-    states are eliminated block by block, leaving a system in the 6 velocities per body whose
-    blocks are non-zero only for coupled bodies (adjp/adji), factorised block-sparse."""
-    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
-                                                           NW[7], NW[8], NW[9], NW[10], NW[11])
-    adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
+    only, a block of internal states (one element's, or those of elements reading each other's) on
+    itself and the bodies of its slots (lp/lv: 7 pose and 6 velocity columns per slot, -1 for none),
+    and only the velocity rows of those bodies depend on the block. Poses and internal states are
+    eliminated block by block, leaving a system in the 6 velocities per body whose blocks are
+    non-zero only for coupled bodies (adjp/adji), factorised block-sparse."""
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, GZV, We = (NW.zblk, NW.lp, NW.lv, NW.Ppi, NW.T, NW.GVP, NW.S,
+                                                           NW.spiv, NW.Zi, NW.GZP, NW.GZV, NW.We)
+    adjp, adji, order, latp, lati = NW.adjp, NW.adji, NW.order, NW.latp, NW.lati
     Gb = np.empty((7, 7))
     for b in range(nb):
         o = 13 * b
@@ -188,9 +222,11 @@ def schur_factor(J, beta, nb, NW):
                     S[i, 6 * bj + c] = acc
             S[i, i] += 1.0
     mmax = Zi.shape[1]
+    npz = lp.shape[1]            # 7 per body slot
+    nvz = lv.shape[1]            # 6 per body slot
     Gz = np.empty((mmax, mmax))
-    GVZ = np.empty((12, mmax))
-    Yz = NW[23]
+    GVZ = np.empty((nvz, mmax))
+    Yz = NW.Yz
     for e in range(zblk.shape[0]):
         z0 = zblk[e, 0]
         m = zblk[e, 1]
@@ -198,25 +234,25 @@ def schur_factor(J, beta, nb, NW):
             for j in range(m):
                 Gz[i, j] = -beta * J[z0 + i, z0 + j]
             Gz[i, i] += 1.0
-            for c in range(14):
+            for c in range(npz):
                 GZP[e, i, c] = -beta * J[z0 + i, _py(lp[e, c])] if lp[e, c] >= 0 else 0.0
-            for c in range(12):
+            for c in range(nvz):
                 GZV[e, i, c] = -beta * J[z0 + i, _vy(lv[e, c])] if lv[e, c] >= 0 else 0.0
         if not small_inv(Gz, Zi[e], m):
             return False
-        for r in range(12):
+        for r in range(nvz):
             for c in range(m):
                 GVZ[r, c] = -beta * J[_vy(lv[e, r]), z0 + c] if lv[e, r] >= 0 else 0.0
-        for r in range(12):
+        for r in range(nvz):
             for c in range(m):
                 acc = 0.0
                 for l in range(m):
                     acc += GVZ[r, l] * Zi[e, l, c]
                 We[e, r, c] = acc
-        # Y = G_ZV - G_ZP T (local: columns of the element's two bodies); kept for the solve
+        # Y = G_ZV - G_ZP T (local: columns of the block's bodies); kept for the solve
         Y = Yz[e]
         for i in range(m):
-            for c in range(12):
+            for c in range(nvz):
                 side = c // 6
                 k = c % 6
                 acc = GZV[e, i, c]
@@ -225,17 +261,17 @@ def schur_factor(J, beta, nb, NW):
                     for l in range(7):
                         acc -= GZP[e, i, 7 * side + l] * T[b, l, k]
                 Y[i, c] = acc
-        for r in range(12):
+        for r in range(nvz):
             if lv[e, r] < 0:
                 continue
-            for c in range(12):
+            for c in range(nvz):
                 if lv[e, c] < 0:
                     continue
                 acc = 0.0
                 for l in range(m):
                     acc += We[e, r, l] * Y[l, c]
                 S[lv[e, r], lv[e, c]] -= acc
-    ms = NW[17]
+    ms = NW.ms
     for bi in range(nb):         # the coupled blocks only: fill positions are still zero
         for k in range(6):
             i = 6 * bi + k
@@ -250,9 +286,9 @@ def schur_factor(J, beta, nb, NW):
 @njit(cache=True)
 def schur_solve(r, nb, NW):
     """Solve G d = r in place with the factors of ``schur_factor``."""
-    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, We = (NW[0], NW[1], NW[2], NW[3], NW[4], NW[5], NW[6],
-                                                      NW[7], NW[8], NW[9], NW[11])
-    adjp, adji, order, latp, lati = NW[12], NW[13], NW[14], NW[15], NW[16]
+    zblk, lp, lv, Ppi, T, GVP, S, spiv, Zi, GZP, We = (NW.zblk, NW.lp, NW.lv, NW.Ppi, NW.T, NW.GVP, NW.S,
+                                                      NW.spiv, NW.Zi, NW.GZP, NW.We)
+    adjp, adji, order, latp, lati = NW.adjp, NW.adji, NW.order, NW.latp, NW.lati
     nP = 7 * nb
     nV = 6 * nb
     a = np.empty(nP)
@@ -274,27 +310,16 @@ def schur_solve(r, nb, NW):
                     acc -= GVP[i, j] * a[j]
             rt[i] = acc
     mmax = Zi.shape[1]
+    nside = lp.shape[1] // 7
     bz = np.empty(mmax)
-    Yz, BZ = NW[23], NW[24]
+    Yz, BZ = NW.Yz, NW.BZ
+    # two body slots (every block of two-body elements) with a literal count, unrolled as before
     for e in range(zblk.shape[0]):
-        z0 = zblk[e, 0]
-        m = zblk[e, 1]
-        for i in range(m):
-            acc = r[z0 + i]
-            for side in range(2):      # the pose columns of a body are consecutive (lp)
-                p0 = lp[e, 7 * side]
-                if p0 >= 0:
-                    for c in range(7 * side, 7 * side + 7):
-                        acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
-            bz[i] = acc
-            BZ[e, i] = acc
-        for q in range(12):
-            if lv[e, q] >= 0:
-                acc = 0.0
-                for l in range(m):
-                    acc += We[e, q, l] * bz[l]
-                rt[lv[e, q]] -= acc
-    ms = NW[17]
+        if nside == 2:
+            _forward_block(e, r, a, rt, bz, zblk, lp, lv, GZP, We, BZ, 2)
+        else:
+            _forward_block(e, r, a, rt, bz, zblk, lp, lv, GZP, We, BZ, nside)
+    ms = NW.ms
     for i in range(nV):
         rt[i] *= ms[i]
     block_lu_solve(S, spiv, order, latp, lati, rt)
@@ -309,23 +334,54 @@ def schur_solve(r, nb, NW):
         for k in range(6):
             r[o + 7 + k] = rt[6 * b + k]
     for e in range(zblk.shape[0]):
-        z0 = zblk[e, 0]
-        m = zblk[e, 1]
-        # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
-        # Y v (Y = G_ZV - G_ZP T from the factorisation; 12 products a row instead of 26)
-        for i in range(m):
-            acc = BZ[e, i]
-            for side in range(2):      # the velocity columns of a body are consecutive (lv)
-                v0 = lv[e, 6 * side]
-                if v0 >= 0:
-                    for c in range(6 * side, 6 * side + 6):
-                        acc -= Yz[e, i, c] * rt[v0 + c - 6 * side]
-            bz[i] = acc
-        for i in range(m):
+        if nside == 2:
+            _back_block(e, r, rt, bz, zblk, lv, Yz, Zi, BZ, 2)
+        else:
+            _back_block(e, r, rt, bz, zblk, lv, Yz, Zi, BZ, nside)
+
+
+@njit(cache=True, inline="always")
+def _forward_block(e, r, a, rt, bz, zblk, lp, lv, GZP, We, BZ, nside):
+    """Forward pass of state block e: b_z = r_z - G_ZP a, and rt -= W b_z on its bodies' rows."""
+    z0 = zblk[e, 0]
+    m = zblk[e, 1]
+    for i in range(m):
+        acc = r[z0 + i]
+        for side in range(nside):      # the pose columns of a body are consecutive (lp)
+            p0 = lp[e, 7 * side]
+            if p0 >= 0:
+                for c in range(7 * side, 7 * side + 7):
+                    acc -= GZP[e, i, c] * a[p0 + c - 7 * side]
+        bz[i] = acc
+        BZ[e, i] = acc
+    for q in range(6 * nside):
+        if lv[e, q] >= 0:
             acc = 0.0
             for l in range(m):
-                acc += Zi[e, i, l] * bz[l]
-            r[z0 + i] = acc
+                acc += We[e, q, l] * bz[l]
+            rt[lv[e, q]] -= acc
+
+
+@njit(cache=True, inline="always")
+def _back_block(e, r, rt, bz, zblk, lv, Yz, Zi, BZ, nside):
+    """Back substitution of state block e from the velocities rt."""
+    z0 = zblk[e, 0]
+    m = zblk[e, 1]
+    # r_z - G_ZP a' - G_ZV v with the poses a' = a - T v: the forward pass's r_z - G_ZP a less
+    # Y v (Y = G_ZV - G_ZP T from the factorisation; 6 products a body instead of 13)
+    for i in range(m):
+        acc = BZ[e, i]
+        for side in range(nside):      # the velocity columns of a body are consecutive (lv)
+            v0 = lv[e, 6 * side]
+            if v0 >= 0:
+                for c in range(6 * side, 6 * side + 6):
+                    acc -= Yz[e, i, c] * rt[v0 + c - 6 * side]
+        bz[i] = acc
+    for i in range(m):
+        acc = 0.0
+        for l in range(m):
+            acc += Zi[e, i, l] * bz[l]
+        r[z0 + i] = acc
 
 
 @njit(cache=True)

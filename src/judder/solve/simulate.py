@@ -17,6 +17,8 @@ import numpy as np
 from judder.errors import ModelError, SimulationError
 from judder.mbs.compile import CompiledModel, compile_model
 from judder.model.schema import Model
+from judder.solve.kernels import N_STATS, ST_NEWTON_ITERATIONS, ST_PARTIAL, ST_STATUS, ST_WORST, STATS_NAMES
+from judder.solve.newton import NewtonWorkspace
 
 
 @dataclass
@@ -142,20 +144,24 @@ def _progress_bar(enabled: bool | None):
                     TimeRemainingColumn(), transient=True)
 
 
-def newton_workspace(cm: CompiledModel) -> tuple:
-    """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/kernels.py): the
-    internal-state blocks of the elements with the pose/velocity columns of their two bodies."""
+def newton_workspace(cm: CompiledModel) -> NewtonWorkspace:
+    """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/newton.py): the
+    internal-state blocks (``cm.state_blocks``: one element's states, or the states of elements that
+    read each other's, eliminated together) with the pose/velocity columns of every body they
+    couple to. Blocks reach 2 bodies (slots for ground stay -1) unless an element declares more."""
     nb = cm.nb
-    blocks = [e for e in cm.elements if e.states.stop > e.states.start]
+    blocks = cm.state_blocks
     nblk = len(blocks)
-    mmax = max([e.states.stop - e.states.start for e in blocks] + [1])
+    mmax = max([b.states.stop - b.states.start for b in blocks] + [1])
+    nside = max([len(b.bodies) for b in blocks] + [2])
     zblk = np.zeros((nblk, 4), dtype=np.int64)
-    lp = -np.ones((nblk, 14), dtype=np.int64)
-    lv = -np.ones((nblk, 12), dtype=np.int64)
-    for k, e in enumerate(blocks):
-        bi, bj = e.bodies
-        zblk[k] = [e.states.start, e.states.stop - e.states.start, bi if bi < nb else -1, bj if bj < nb else -1]
-        for side, b in enumerate((bi, bj)):
+    lp = -np.ones((nblk, 7 * nside), dtype=np.int64)
+    lv = -np.ones((nblk, 6 * nside), dtype=np.int64)
+    for k, blk in enumerate(blocks):
+        bi, bj = (blk.bodies + (nb, nb))[:2]
+        zblk[k] = [blk.states.start, blk.states.stop - blk.states.start, bi if bi < nb else -1,
+                   bj if bj < nb else -1]
+        for side, b in enumerate(blk.bodies):
             if b < nb:
                 lp[k, 7 * side:7 * side + 7] = 7 * b + np.arange(7)
                 lv[k, 6 * side:6 * side + 6] = 6 * b + np.arange(6)
@@ -166,12 +172,15 @@ def newton_workspace(cm: CompiledModel) -> tuple:
     adji = np.asarray([b for a in adj for b in sorted(a)], dtype=np.int64)
     latp = np.concatenate([[0], np.cumsum([len(v) for v in later])]).astype(np.int64)
     lati = np.asarray([b for v in later for b in v], dtype=np.int64)
-    return (zblk, lp, lv, np.zeros((max(nb, 1), 7, 7)), np.zeros((max(nb, 1), 7, 6)), np.zeros((nV, nP)),
-            np.zeros((nV, nV)), np.zeros(nV, dtype=np.int64), np.zeros((max(nblk, 1), mmax, mmax)),
-            np.zeros((max(nblk, 1), mmax, 14)), np.zeros((max(nblk, 1), mmax, 12)),
-            np.zeros((max(nblk, 1), 12, mmax)), adjp, adji, np.asarray(order, dtype=np.int64), latp, lati,
-            row_scale(cm), np.zeros((max(nb, 1), 4)), *partial_refresh_map(cm, adj),
-            np.zeros((max(nblk, 1), mmax, 12)), np.zeros((max(nblk, 1), mmax)))
+    nz = max(nblk, 1)
+    rg_ptr, rg_idx, rb_ptr, rb_idx = partial_refresh_map(cm, adj)
+    return NewtonWorkspace(
+        zblk=zblk, lp=lp, lv=lv, Ppi=np.zeros((max(nb, 1), 7, 7)), T=np.zeros((max(nb, 1), 7, 6)),
+        GVP=np.zeros((nV, nP)), S=np.zeros((nV, nV)), spiv=np.zeros(nV, dtype=np.int64),
+        Zi=np.zeros((nz, mmax, mmax)), GZP=np.zeros((nz, mmax, 7 * nside)), GZV=np.zeros((nz, mmax, 6 * nside)),
+        We=np.zeros((nz, 6 * nside, mmax)), adjp=adjp, adji=adji, order=np.asarray(order, dtype=np.int64),
+        latp=latp, lati=lati, ms=row_scale(cm), qJ=np.zeros((max(nb, 1), 4)), rg_ptr=rg_ptr, rg_idx=rg_idx,
+        rb_ptr=rb_ptr, rb_idx=rb_idx, Yz=np.zeros((nz, mmax, 6 * nside)), BZ=np.zeros((nz, mmax)))
 
 
 def _csr(lists) -> tuple[np.ndarray, np.ndarray]:
@@ -186,23 +195,24 @@ def partial_refresh_map(cm: CompiledModel, adj: list[set[int]]) -> tuple:
     bodies whose rows those columns reach (they must not have turned since the Jacobian).
     Empty when the model uses the coloured Jacobian."""
     nb = cm.nb
-    if len(cm.JG[3]) <= 1:
+    if len(cm.JG[3]) <= 1:         # gptr: one group or none
         z = np.zeros(1, dtype=np.int64)
         return z, z[:0], z, z[:0]
     with_states = [e for e in cm.elements if e.states.stop > e.states.start]
     egroup = {e.name: nb + k for k, e in enumerate(with_states)}
+    reach = _state_reach(cm)
 
     def around(own, extra):
         B = set().union(own, *(adj[b] for b in own))
-        g = set(B) | extra | {egroup[e.name] for e in with_states if any(b in B for b in e.bodies)}
+        g = set(B) | extra | {egroup[e.name] for e in with_states if any(b in B for b in reach[e.name])}
         return sorted(g), sorted(set().union(B, *(adj[b] for b in B)))
     # the same for every state of one body or one element: made once each (a model's set-up time)
     per_state: list = [None] * cm.n
     for b in range(nb):
         per_state[13 * b:13 * b + 13] = [around({b}, set())] * 13
     for e in with_states:
-        per_state[e.states] = [around({b for b in e.bodies if b < nb}, {egroup[e.name]})] * (e.states.stop
-                                                                                            - e.states.start)
+        per_state[e.states] = [around({b for b in reach[e.name] if b < nb}, {egroup[e.name]})] * (
+            e.states.stop - e.states.start)
     return (*_csr([p[0] for p in per_state]), *_csr([p[1] for p in per_state]))
 
 
@@ -222,12 +232,24 @@ def body_coupling(cm: CompiledModel) -> list[set[int]]:
     nbs = 13 * nb
     P = cm.pattern[:nbs, :nbs].reshape(nb, 13, nb, 13).any(axis=(1, 3))
     adj = [set(np.flatnonzero(P[b] | P[:, b]).tolist()) | {b} for b in range(nb)]
-    for e in cm.elements:
-        bi, bj = e.bodies
-        if bi < nb and bj < nb:
-            adj[bi].add(bj)
-            adj[bj].add(bi)
+    for blk in cm.state_blocks:   # eliminating a block of states couples all of its bodies
+        bs = [b for b in blk.bodies if b < nb]
+        for b in bs:
+            adj[b].update(bs)
     return adj
+
+
+def _state_reach(cm: CompiledModel) -> dict[str, tuple[int, ...]]:
+    """Per element with states: its bodies and the bodies of the elements reading its states."""
+    out = {}
+    for e in cm.elements:
+        if e.states.stop > e.states.start:
+            bs = list(e.bodies)
+            for r in cm.elements:
+                if any(e.states.start <= q < e.states.stop for q in r.reads):
+                    bs += [b for b in r.bodies if b not in bs]
+            out[e.name] = tuple(bs)
+    return out
 
 
 def elimination_order(adj: list[set[int]]) -> tuple[list[int], list[list[int]]]:
@@ -260,7 +282,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0])   # h_{n-1}, have J, beta of G, h, J age
     J = np.empty((n, n))
     NW = newton_workspace(cm)
-    stats = np.zeros(10, dtype=np.int64)
+    stats = np.zeros(N_STATS, dtype=np.int64)
     iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age], dtype=np.int64)
     fopt = np.array([opt.rtol])
     # chunks of output samples
@@ -294,11 +316,12 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
             t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
                                cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
-            if stats[6] != 0:
-                elem = cm.culprit(t + h, Yc[-1], int(stats[7]))   # forces just after the last good state
+            if stats[ST_STATUS] != 0:
+                worst = int(stats[ST_WORST])
+                elem = cm.culprit(t + h, Yc[-1], worst)   # forces just after the last good state
                 why = ("Newton iteration did not converge after reducing the step "
-                       f"{opt.max_halvings} times" if stats[6] == 1 else "the state became non-finite")
-                raise SimulationError(f"{why} (largest residual in {cm.state_names[int(stats[7])]})",
+                       f"{opt.max_halvings} times" if stats[ST_STATUS] == 1 else "the state became non-finite")
+                raise SimulationError(f"{why} (largest residual in {cm.state_names[worst]})",
                                       time=t, element=elem)
             k = k1
             if bar is not None:
@@ -309,10 +332,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
         if controller is not None:   # the model's own signals come back for the next run
             cm.M[7][:] = saved[0]
             cm.M[8][:] = saved[1]
-    names = ["steps", "rhs_calls", "jacobians", "factorisations", "newton_failures", "step_reductions"]
-    d = {k: int(v) for k, v in zip(names, stats[:6])}
-    d["newton_iterations"] = int(stats[8])
-    d["partial_jacobians"] = int(stats[9])
+    d = {k: int(v) for k, v in zip(STATS_NAMES[:ST_STATUS], stats[:ST_STATUS])}
+    d[STATS_NAMES[ST_NEWTON_ITERATIONS]] = int(stats[ST_NEWTON_ITERATIONS])
+    d[STATS_NAMES[ST_PARTIAL]] = int(stats[ST_PARTIAL])
     d["compile_or_load_s"] = compile_s
     d["loop_wall_s"] = _time.perf_counter() - wall0
     return out, Y, d
