@@ -8,7 +8,7 @@ declares a vehicle role offers what ``judder.vehicle.view`` relies on."""
 import numpy as np
 import pytest
 
-from judder.bench import element_sample
+from judder.bench import element_partners, element_sample
 from judder.elements.registry import families
 from judder.mbs.compile import compile_model
 from judder.model.schema import Model
@@ -24,7 +24,8 @@ CONSERVATIVE = {"bushing": {"damping": [0, 0, 0], "rot_damping": [0, 0, 0]},
 
 def _model(name, bodies=MOVING, **change):
     spec = dict(element_sample(name), **change)
-    return Model.model_validate({"bodies": bodies, "elements": {"e": spec}, "gravity": [0, 0, 0]})
+    return Model.model_validate({"bodies": bodies, "elements": {"e": spec, **element_partners(name)},
+                                 "gravity": [0, 0, 0]})
 
 
 def _state(cm):
@@ -44,10 +45,10 @@ def test_every_family_has_a_sample(name):
 def test_packing_names_states_and_outputs(name):
     from judder.units import registry
     cm = compile_model(_model(name))
-    (e,) = cm.elements
-    internal = cm.state_names[13 * cm.nb:]
-    assert len(internal) == e.states.stop - e.states.start == cm.n - 13 * cm.nb
-    assert all(s.startswith("e.") for s in internal)
+    e = next(e for e in cm.elements if e.name == "e")
+    internal = [s for s in cm.state_names[13 * cm.nb:] if s.startswith("e.")]
+    assert len(internal) == e.states.stop - e.states.start
+    assert len(cm.state_units) == cm.n
     assert len(e.output_names) == e.outputs.stop - e.outputs.start and len(set(e.output_names)) == len(e.output_names)
     units = [cm.channel_units[i] for i, c in enumerate(cm.channel_names) if c.startswith("e.")] or []
     for u in units:
@@ -98,7 +99,7 @@ def test_declared_roles_offer_what_the_vehicle_view_reads(name):
     m = _model(name)
     spec = m.elements["e"]
     cm = compile_model(m)
-    (e,) = cm.elements
+    e = next(e for e in cm.elements if e.name == "e")
     if fam.role == "tyre":
         assert spec.wheel in m.bodies and len(spec.spin_axis) == 3 and len(spec.forward) == 3
         assert {"Fz", "Re"} <= set(e.output_names)

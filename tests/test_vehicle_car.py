@@ -163,8 +163,8 @@ def test_structured_newton_solve_on_the_car(car):
     """The block-sparse Newton solve equals a dense solve with the car's own Jacobian, rolling
     (bodies from 0.3 kg to 1300 kg, stiff joints, condition number ~1e13). Without the mass row
     scaling the block LU, pivoting inside diagonal blocks, loses five digits here."""
-    from judder.vehicle.view import rolling_start
     from judder.solve.simulate import newton_workspace
+    from judder.vehicle.view import rolling_start
     y = rolling_start(car, equilibrium(car).y, 30.0)
     J = car.jacobian(0.0, y)
     NW = newton_workspace(car)
@@ -181,8 +181,8 @@ def test_partial_jacobian_renewal_around_the_pinion(car):
     """Newton stalling on the pinion (backlash contact switches) renews only the columns around
     it: those columns equal the full Jacobian's, and they include the rack's and the mesh state's
     (both sides of the contact) but not a rear wheel's."""
-    from judder.vehicle.view import rolling_start
     from judder.solve.simulate import newton_workspace
+    from judder.vehicle.view import rolling_start
     y = rolling_start(car, equilibrium(car).y, 30.0)
     NW = newton_workspace(car)
     gptr, gidx = NW[19], NW[20]

@@ -143,6 +143,17 @@ _BENCH_SPECS = {
     "disc_brake": {"type": "disc_brake", "i": "a", "j": "b", "position": [0, 0, 0], "value": 300.0,
                    "orientation": {"z_axis": [0, 1, 0]}, "btv": [{"order": 1, "amplitude": 30.0}]},
     "aero_drag": {"type": "aero_drag", "body": "b", "point": [0, 0, 0], "cd_area": 0.63},
+    "hydraulic_cylinder": {"type": "hydraulic_cylinder", "i": "a", "j": "b", "point_i": [0, 0, 0.3],
+                           "point_j": [0, 0, 0], "area": 8e-4, "chamber": "ch"},
+    "hydraulic_chamber": {"type": "hydraulic_chamber", "volume": 1.8e-4, "bulk_modulus": 1.2e9,
+                          "leakage": 1e-12, "pressure": 3e6},
+}
+# elements a sample needs beside it (a cylinder's chamber, a chamber's cylinder)
+_SAMPLE_PARTNERS = {
+    "hydraulic_cylinder": {"ch": {"type": "hydraulic_chamber", "volume": 1.8e-4, "bulk_modulus": 1.2e9,
+                                  "pressure": 3e6}},
+    "hydraulic_chamber": {"cyl": {"type": "hydraulic_cylinder", "i": "a", "j": "b", "point_i": [0, 0, 0.3],
+                                  "point_j": [0, 0, 0], "area": 8e-4, "chamber": "e"}},
 }
 
 
@@ -161,6 +172,11 @@ def element_sample(name: str) -> dict | None:
         return _tire_spec()
     fam = families()[name]
     return getattr(importlib.import_module(fam.kernel.__module__), "BENCH_SPEC", None) or _BENCH_SPECS.get(name)
+
+
+def element_partners(name: str) -> dict:
+    """Elements the sample of family ``name`` needs beside it, by name (its sample is named ``e``)."""
+    return dict(_SAMPLE_PARTNERS.get(name, {}))
 
 
 def bench_elements(n: int = 64, calls: int = 2000) -> dict:
@@ -195,8 +211,12 @@ def bench_elements(n: int = 64, calls: int = 2000) -> dict:
         if spec is None:
             out[name] = None
             continue
-        t = per_call({f"e{k}": dict(spec) for k in range(n)})
-        out[name] = max(0.0, (t - base) / n * 1e9)
+        partners = element_partners(name)
+        if name == "hydraulic_chamber":        # n lone chambers, the first one driven by a cylinder
+            partners = {k: dict(v, chamber="e0") for k, v in partners.items()}
+        t = per_call({**{f"e{k}": dict(spec) for k in range(n)}, **partners})
+        base_k = per_call(partners) if partners else base
+        out[name] = max(0.0, (t - base_k) / n * 1e9)
     return {"ns_per_element": out, "elements_per_model": n, "baseline_us_per_rhs": base * 1e6}
 
 

@@ -205,7 +205,7 @@ class Study:
         if self.spec.evaluator is not None:
             return load_evaluator(self.spec.evaluator, self.spec.evaluator_options, file=self.file)
         from judder.maneuvers.base import ManeuverEvaluator
-        from judder.maneuvers.files import load_maneuver, shipped_maneuvers
+        from judder.maneuvers.files import shipped_maneuvers
         base = Path(self.file).resolve().parent if self.file else Path.cwd()
         name = self.spec.maneuver
         man = name if name in shipped_maneuvers() else str(base / name)
@@ -226,8 +226,8 @@ class Study:
         for i, r in enumerate(self.spec.responses):
             if r.name not in m.response_specs:
                 from judder.model.errors import did_you_mean
-                raise ModelError(f"maneuver {m.name!r} has no response {r.name!r}" + did_you_mean(r.name, m.response_specs),
-                                 file=self.file, field=f"responses.{i}.name")
+                raise ModelError(f"maneuver {m.name!r} has no response {r.name!r}"
+                                 + did_you_mean(r.name, m.response_specs), file=self.file, field=f"responses.{i}.name")
         return ev
 
     def fingerprint(self) -> str:

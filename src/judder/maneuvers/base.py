@@ -88,10 +88,11 @@ class Maneuver:
             ch = spec.channel or view.channel(spec.sensor)
             if ch not in result.channels:
                 raise ModelError(f"the run records no channel {ch!r}", field=f"responses.{name}")
-            x = np.asarray(result[ch], float)
-            out[name] = {"rms": lambda: rms_of(result, ch, detrend="constant"),
-                         "max": lambda: float(np.max(np.abs(x))),
-                         "mean": lambda: float(np.mean(x))}[spec.statistic]()
+            if spec.statistic == "rms":
+                out[name] = rms_of(result, ch, detrend="constant")
+            else:
+                x = np.asarray(result[ch], float)
+                out[name] = float(np.max(np.abs(x))) if spec.statistic == "max" else float(np.mean(x))
         return out
 
     # -- run settings ---------------------------------------------------------------------------

@@ -99,8 +99,8 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
 
 def _spread(cm, cm2, m, d, y, t, front, wheel_hz, instants, output, paths, f, pa0) -> dict:
     from judder.analysis.paths import transfer_paths
-    from judder.solve.simulate import simulate
     from judder.maneuvers.judder_braking import BRAKE_INPUT
+    from judder.solve.simulate import simulate
     scale = m.settings.front_share / len(front)          # the front brakes' share of the demand, each
     demand = float(np.mean([c for _, c in front])) / scale
     turn = 1.0 / wheel_hz

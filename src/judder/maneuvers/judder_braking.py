@@ -143,7 +143,8 @@ class JudderBraking(Maneuver):
         for c, b in brakes:
             e = d["elements"][b]
             e["input"] = BRAKE_INPUT
-            e["scale"] = (s.front_share / len(front)) if c.axle == "front" else ((1 - s.front_share) / max(len(rear), 1))
+            e["scale"] = (s.front_share / len(front) if c.axle == "front"
+                          else (1 - s.front_share) / max(len(rear), 1))
             e["value"] = 0.0
             phase = s.btv.phase_left if c.side == "left" else s.btv.phase_right
             e["btv"] = ([{"order": n, "amplitude": amp, "phase": phase} for n in s.btv.orders]

@@ -7,7 +7,6 @@ to the generated model module, next to the integrator that calls it.
 """
 
 import math
-
 from typing import NamedTuple
 
 import numpy as np

@@ -122,9 +122,10 @@ def _unit_of_input(cm: CompiledModel, name: str) -> str:
     return SI_UNITS.get(cm.input_units[cm.input_names.index(name)], "")
 
 
-def _apply_control(cm: CompiledModel, values: dict, t: float, log: dict) -> None:
-    """Hold each controlled input at its new value: its signal becomes a constant."""
-    si, sp = cm.M[7], cm.M[8]
+def _apply_control(cm: CompiledModel, M: tuple, values: dict, t: float, log: dict) -> None:
+    """Hold each controlled input at its new value in this run's signal arrays ``M[7]``, ``M[8]``
+    (copies: the compiled model itself is never changed, so it can serve other runs)."""
+    si, sp = M[7], M[8]
     for name, v in values.items():
         if name not in cm.input_names:
             raise ModelError(f"the controller sets unknown input {name!r}; the model has {cm.input_names}")
@@ -275,6 +276,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     code = cm.code
     n = cm.n
     W = cm.work()
+    M = cm.M
+    if controller is not None:        # the controller's inputs go into this run's own signal arrays
+        M = tuple(cm.M[:7]) + (cm.M[7].copy(), cm.M[8].copy()) + tuple(cm.M[9:])
     out = np.zeros((len(ts), len(cm.channel_names)))
     Y = np.zeros((len(ts) if store_states else 1, n))
     yn = y_start.copy()
@@ -295,7 +299,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                              f"{dt_out} s", field="controller.dt")
     # first call compiles or loads the cached loop; kept out of the timed run
     tc = _time.perf_counter()
-    code.integrate(float(ts[0]), yn, ynm1, hist, J, NW, ts[:0], h, order, cm.M, W, cm.typ, cm.sc, cm.cptr,
+    code.integrate(float(ts[0]), yn, ynm1, hist, J, NW, ts[:0], h, order, M, W, cm.typ, cm.sc, cm.cptr,
                    cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
     compile_s = _time.perf_counter() - tc
     wall0 = _time.perf_counter()
@@ -307,13 +311,12 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     t = float(ts[0])
     try:
         k = 0
-        saved = (cm.M[7].copy(), cm.M[8].copy())
         while k < len(ts):
             k1 = min(len(ts), k + per)
             if controller is not None:
-                _apply_control(cm, controller(t, yn, cm), t, control_log)
+                _apply_control(cm, M, controller(t, yn, cm), t, control_log)
             Yc = Y[k:k1] if store_states else Y
-            t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, cm.M, W, cm.typ, cm.sc,
+            t = code.integrate(t, yn, ynm1, hist, J, NW, ts[k:k1], h, order, M, W, cm.typ, cm.sc,
                                cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
             if stats[ST_STATUS] != 0:
@@ -329,9 +332,6 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     finally:
         if bar is not None:
             bar.stop()
-        if controller is not None:   # the model's own signals come back for the next run
-            cm.M[7][:] = saved[0]
-            cm.M[8][:] = saved[1]
     d = {k: int(v) for k, v in zip(STATS_NAMES[:ST_STATUS], stats[:ST_STATUS])}
     d[STATS_NAMES[ST_NEWTON_ITERATIONS]] = int(stats[ST_NEWTON_ITERATIONS])
     d[STATS_NAMES[ST_PARTIAL]] = int(stats[ST_PARTIAL])

@@ -162,9 +162,9 @@ def car_modes(speed_kmh: float = 0.0, f_max: float = 60.0, overrides: dict[str, 
     linearisation about that state (a steady-rolling point, not an equilibrium in x)."""
     from judder.analysis.linear import modes
     from judder.solve.linearize import linearize
-    from judder.vehicle.view import rolling_start
     from judder.solve.simulate import simulate
     from judder.solve.statics import equilibrium as core_equilibrium
+    from judder.vehicle.view import rolling_start
     cm = compile_car(overrides)
     y = core_equilibrium(cm).y
     if speed_kmh > 0:
