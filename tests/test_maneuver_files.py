@@ -93,7 +93,8 @@ def test_one_compiled_model_serves_two_runs():
     r = simulate(cm, t0=0.0, t_end=0.05, step=m.step, output_rate=m.output_rate, y0=run.statics.y,
                  controller=Watch(), progress=False)
     assert len(seen) >= 5 and set(seen) == {own}
-    assert r.metadata["stats"]["steps"] > 0 and max(v for _, _, v in ctrl.log) > 100.0   # it did brake
+    # the run itself did get the controller's demand (the torque floor here, far from zero)
+    assert np.all(r[f"control.{BRAKE_INPUT}"] >= ctrl.min_torque) and ctrl.min_torque > 100.0
 
 
 def test_cli_run_and_study_evaluator_agree(tmp_path):
