@@ -2,12 +2,15 @@
 followed by the solver loops of ``judder.solve.kernels`` (included as source, so they call this
 right-hand side directly and Numba can cache the whole at once).
 
-The file is written to a cache folder under a name that hashes every judder source file it depends
-on: editing any element or solver source makes a new file, so a stale Numba cache is never used.
+The file is written to a cache folder under a name that hashes the judder source files it depends
+on (the module-level import closure of what it imports, ``kernel_sources``): editing an element or
+solver source, or a helper they import, makes a new file, so a stale Numba cache is never used;
+editing a report, a maneuver or the command line does not recompile anything.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib.util
 import os
@@ -29,13 +32,57 @@ def cache_dir() -> Path:
     return p
 
 
-def _source_hash() -> str:
-    """Hash of every judder source file. Kernels call compiled helpers anywhere in the package (the
-    tyre's Magic Formula, road profiles); Numba's cache of the generated module would not notice a
-    change in any of them, so any change makes a new module."""
+def _module_file(name: str, root: Path) -> Path | None:
+    parts = name.split(".")[1:]
+    base = root.joinpath(*parts) if parts else root
+    for f in (base.with_suffix(".py"), base / "__init__.py"):
+        if f.is_file():
+            return f
+    return None
+
+
+def _imports(f: Path) -> set[str]:
+    """The judder modules ``f`` imports at module level (where a compiled kernel's helpers come
+    from: Numba resolves a kernel's callees from its module's globals, never from a function's own
+    imports). ``from judder.x import y`` counts ``judder.x.y`` too, in case y is a module."""
+    out: set[str] = set()
+    for node in ast.parse(f.read_text()).body:
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.split(".")[0] == "judder"}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0 \
+                and node.module.split(".")[0] == "judder":
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}
+    return out
+
+
+def kernel_sources(modules: list[str], root: Path = _PKG) -> list[Path]:
+    """The source files of ``modules`` and of every judder module they import at module level,
+    transitively, with the packages' ``__init__`` files (sorted)."""
+    seen: set[Path] = set()
+    todo = list(modules)
+    while todo:
+        name = todo.pop()
+        parts = name.split(".")
+        for k in range(1, len(parts) + 1):          # the packages on the way are imported too
+            f = _module_file(".".join(parts[:k]), root)
+            if f is not None and f not in seen:
+                seen.add(f)
+                todo.extend(_imports(f))
+    return sorted(seen)
+
+
+def _kernel_modules() -> list[str]:
+    mods = ["judder.mbs.bodies", "judder.mbs.signals", "judder.elements.registry", "judder.solve.newton",
+            "judder.solve.kernels"]
+    return mods + [f.kernel.__module__ for f in families().values()]
+
+
+def _source_hash(root: Path = _PKG, modules: list[str] | None = None) -> str:
+    """Hash of the judder source files the generated module depends on (``kernel_sources``)."""
     h = hashlib.sha256()
-    for f in sorted(_PKG.rglob("*.py")):
-        h.update(str(f.relative_to(_PKG)).encode())
+    for f in kernel_sources(modules or _kernel_modules(), root):
+        h.update(str(f.relative_to(root)).encode())
         h.update(f.read_bytes())
     import numba
     h.update(numba.__version__.encode())
