@@ -59,6 +59,8 @@ class Maneuver:
     Settings: ClassVar[type] = None          # a judder.model.schema.Strict subclass
     initial_state_lap: ClassVar[str | None] = None   # the stage name of initial_state in the timings
     require_statics: ClassVar[bool] = False          # refuse to start from an unconverged equilibrium
+    # settings for a run of a second or less (the contract tests run every shipped maneuver so)
+    quick: ClassVar[dict] = {}
 
     def __init__(self, settings=None, responses: dict | None = None, name: str | None = None,
                  file: str | None = None):

@@ -111,6 +111,7 @@ class JudderBraking(Maneuver):
     type = "judder_braking"
     Settings = JudderBrakingSettings
     initial_state_lap = "rolling_start_s"
+    quick = {"speed_end": "179 km/h"}
 
     @property
     def step(self) -> float:

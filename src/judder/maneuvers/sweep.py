@@ -86,6 +86,7 @@ class SweepManeuver(Maneuver):
     type = "sweep"
     Settings = Sweep
     require_statics = True
+    quick = {"f1": "10 Hz", "duration": "1 s", "settle": "0.1 s", "tail": "0.1 s"}
 
     @property
     def step(self) -> float:
