@@ -82,9 +82,10 @@ def cut_around(cm: CompiledModel, bodies: list[str]) -> list[str]:
     nb = cm.nb
     out = []
     for e in cm.elements:
-        bi, bj = e.bodies
-        inside = [b in src for b in (bi, bj) if b < nb]
-        if len(inside) == 2 and inside[0] != inside[1]:
+        # an element crosses the cut when its bodies lie on both sides (any number of bodies: a
+        # hydraulic chamber spans all its cylinders' bodies)
+        inside = {b in src for b in e.bodies if b < nb}
+        if len(inside) == 2:
             out.append(e.name)
     return out
 

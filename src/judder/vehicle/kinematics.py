@@ -325,7 +325,7 @@ def _angle_states(cm):
             continue
         spec = cm.model.elements[e.name]
         a = spec.orientation.matrix()[:, 2] if spec.orientation is not None else np.array([0.0, 0.0, 1.0])
-        bi, bj = e.bodies
+        bi, bj = e.bodies[:2]
         if _ANGLE_FAMILIES[e.family]:
             bi, bj = bj, bi              # the rack_pinion's theta: pinion (i) relative to rack (j)
         Ri0 = R0.get(bi, np.eye(3))
