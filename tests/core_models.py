@@ -50,7 +50,7 @@ def chain(n=10, gravity=(0.0, 0.0, -9.80665), k=2e4, kr=2e3, c=0.0, cr=0.0, w0=(
 
 def kinetic_energy(cm, y) -> float:
     E = 0.0
-    bp = cm.M[1]
+    bp = cm.M.bodies
     for b in range(cm.nb):
         o = 13 * b
         m = bp[b, 0]
@@ -76,5 +76,5 @@ def bushing_energy(cm, t, y) -> float:
 
 def potential_gravity(cm, y) -> float:
     g = np.asarray(cm.model.gravity)
-    bp = cm.M[1]
+    bp = cm.M.bodies
     return float(sum(-bp[b, 0] * g @ y[13 * b:13 * b + 3] for b in range(cm.nb)))

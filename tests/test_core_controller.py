@@ -43,7 +43,7 @@ def test_p_controller_tracks_speed_and_holds_between_samples():
     steps = np.flatnonzero(np.abs(np.diff(u)) > 0)
     assert np.all(np.diff(steps) % 10 == 0)          # held for 10 output samples (10 ms)
     # the model's own signal comes back afterwards
-    assert cm.M[8][0, 0] == 0.0
+    assert cm.M.sig_par[0, 0] == 0.0
 
 
 def test_controller_period_must_fit_the_output_grid():

@@ -21,7 +21,7 @@ def _free_body(w=(0.3, 4.0, 0.2)):
 
 def _angular_momentum(cm, y):
     L = np.zeros(3)
-    bp = cm.M[1]
+    bp = cm.M.bodies
     from judder.mbs.rotations import quat_matrix
     for b in range(cm.nb):
         o = 13 * b
@@ -32,7 +32,7 @@ def _angular_momentum(cm, y):
 
 
 def _linear_momentum(cm, y):
-    bp = cm.M[1]
+    bp = cm.M.bodies
     return sum(bp[b, 0] * y[13 * b + 7:13 * b + 10] for b in range(cm.nb))
 
 
@@ -66,7 +66,7 @@ def test_free_chain_keeps_linear_and_angular_momentum():
     y = cm.y0.copy()
     y[13 * 2 + 7:13 * 2 + 10] += [0.5, 0.0, -0.4]       # relative motion so the bushings work
     y[13 * 4 + 10:13 * 4 + 13] += [0.0, 2.0, 1.0]
-    bp = cm.M[1]
+    bp = cm.M.bodies
     from judder.mbs.rotations import quat_matrix
     yd = cm.f(0.0, y)
     dP = sum(bp[b, 0] * yd[13 * b + 7:13 * b + 10] for b in range(cm.nb))

@@ -115,5 +115,5 @@ def test_statics_holds_the_inputs_at_their_start_values():
     assert equilibrium(cm).success
     # the input's own signal is left as it was: the step still comes
     u = np.empty(1)
-    cm.code.eval_inputs(1.0, cm.M[7], cm.M[8], cm.M[9], u)
+    cm.code.eval_inputs(1.0, cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
     assert u[0] == pytest.approx(0.01)

@@ -79,7 +79,7 @@ def test_one_compiled_model_serves_two_runs():
     run = run_maneuver(m, progress=False)
     cm = run.cm
     k = cm.input_names.index(BRAKE_INPUT)
-    own = (int(cm.M[7][k, 0]), float(cm.M[8][k, 0]))
+    own = (int(cm.M.sig_kind[k, 0]), float(cm.M.sig_par[k, 0]))
     ctrl = m.controller(cm, run.view, run.statics.y, 0.0)
     seen = []
 
@@ -87,7 +87,7 @@ def test_one_compiled_model_serves_two_runs():
         dt = ctrl.dt
 
         def __call__(self, t, y, cm_):
-            seen.append((int(cm_.M[7][k, 0]), float(cm_.M[8][k, 0])))
+            seen.append((int(cm_.M.sig_kind[k, 0]), float(cm_.M.sig_par[k, 0])))
             return ctrl(t, y, cm_)
 
     r = simulate(cm, t0=0.0, t_end=0.05, step=m.step, output_rate=m.output_rate, y0=run.statics.y,

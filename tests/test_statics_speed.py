@@ -12,7 +12,7 @@ from judder.vehicle.car import compile_car
 def _reference_gauss_newton(cm, y_ref, tol, max_iter=30):
     """The previous stage 2: central differences per reduced coordinate, body by body, and lstsq."""
     nb, nz = cm.nb, cm.n - NBS * cm.nb
-    mass, J = cm.M[1][:nb, 0], cm.M[1][:nb, 1:10].reshape(nb, 3, 3)
+    mass, J = cm.M.bodies[:nb, 0], cm.M.bodies[:nb, 1:10].reshape(nb, 3, 3)
     fscale = max(1.0, float(np.max(mass)) * 9.81)
     W = cm.work()
 
@@ -56,7 +56,7 @@ def _reference_gauss_newton(cm, y_ref, tol, max_iter=30):
 def car_statics():
     cm = compile_car()
     W = cm.work()
-    tol = 1e-9 * float(np.max(cm.M[1][:cm.nb, 0])) * 9.81     # the tolerance equilibrium(cm) uses
+    tol = 1e-9 * float(np.max(cm.M.bodies[:cm.nb, 0])) * 9.81     # the tolerance equilibrium(cm) uses
     y_relaxed, _ = statics._relax(cm, statics._at_rest(cm, cm.y0), 0.0, tol, W)
     return cm, tol, y_relaxed, statics.equilibrium(cm), _reference_gauss_newton(cm, y_relaxed, tol)
 

@@ -89,7 +89,7 @@ def test_design_point_statics_from_the_nominal_equilibrium():
                          if cm.model.elements[e.name].type == "tire"])
 
     # vertical balance: the wheel loads carry the car's weight (to the residual force)
-    weight = float(cm.M[1][:cm.nb, 0].sum()) * 9.80665
+    weight = float(cm.M.bodies[:cm.nb, 0].sum()) * 9.80665
     assert abs(loads(warm.y).sum() - weight) < 1e-3
     # the cold start is another equilibrium of the same point (the free coordinates and the tyres'
     # lateral preload differ; its path moves with rounding-level changes of the kernels): measured

@@ -109,14 +109,11 @@ def _components(nb: int, edges: list[tuple[int, int]]) -> np.ndarray:
 
 def _one_element_model(cm: CompiledModel, k: int) -> tuple:
     """The model arrays with element k alone and no gravity: f then gives that element's share."""
-    M = list(cm.M)
-    rng = np.zeros_like(M[6])
+    rng = np.zeros_like(cm.M.rng)
     for f in range(rng.shape[0]):
-        if M[6][f, 0] <= k < M[6][f, 1]:
+        if cm.M.rng[f, 0] <= k < cm.M.rng[f, 1]:
             rng[f] = (k, k + 1)
-    M[6] = rng
-    M[2] = np.zeros(3)
-    return tuple(M)
+    return cm.M._replace(rng=rng, gravity=np.zeros(3))
 
 
 def _wrench(cm, M1, b, t, y, du, W):
@@ -125,7 +122,7 @@ def _wrench(cm, M1, b, t, y, du, W):
     out = np.empty(cm.n)
     cm.code.f_eval(float(t), np.ascontiguousarray(y), M1, W, du, out)
     o = NBS * b
-    bp = cm.M[1]
+    bp = cm.M.bodies
     J = bp[b, 1:10].reshape(3, 3)
     w = y[o + 10:o + 13]
     return np.concatenate([bp[b, 0] * out[o + 7:o + 10], J @ out[o + 10:o + 13] + np.cross(w, J @ w)])

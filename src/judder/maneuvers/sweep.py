@@ -154,7 +154,7 @@ def analyse_sweep(run) -> SweepResult:
     ui = cm.input_names.index(name)
     uin = np.empty(len(res.t))
     for k, tk in enumerate(res.t):
-        cm.code.eval_inputs(float(tk), cm.M[7], cm.M[8], cm.M[9], u)
+        cm.code.eval_inputs(float(tk), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
         uin[k] = u[ui]
     res.channels[f"input.{name}"] = uin          # the chirp itself, as recorded
     res.units[f"input.{name}"] = SI_UNITS[dim]

@@ -15,6 +15,7 @@ import numpy as np
 from judder.elements.base import N_COMMON, N_KIN, PackContext
 from judder.elements.registry import families, family_of
 from judder.errors import ModelError
+from judder.mbs.arrays import JacobianGroups, ModelArrays
 from judder.mbs.bodies import NBP, NBS
 from judder.mbs.codegen import compiled_module
 from judder.mbs.rotations import matrix_to_quat
@@ -316,7 +317,7 @@ def compile_model(model: Model, file: str | None = None, jacobian: str = "auto")
     for k, (ri, rf) in enumerate(zip(ip_rows, fp_rows)):
         ip[k, :len(ri)] = ri
         fp[k, :len(rf)] = rf
-    M = (nb, bp, np.asarray(model.gravity, float), ip, fp, np.asarray(tab + [0.0]), rng, si, sp, stab)
+    M = ModelArrays(nb, bp, np.asarray(model.gravity, float), ip, fp, np.asarray(tab + [0.0]), rng, si, sp, stab)
 
     pat = sparsity(nb, n, infos)
     cptr, cidx, rptr, ridx = _colour(pat)
@@ -481,7 +482,7 @@ def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto"):
     gbidx = np.asarray([b for t in touched for b in t], dtype=np.int64)
     ipS = ip[rows_all] if rows_all else ip[:0]
     fpS = fp[rows_all] if rows_all else fp[:0]
-    return (np.ascontiguousarray(ipS), np.ascontiguousarray(fpS), rngS, gptr, gcols, gbptr, gbidx)
+    return JacobianGroups(np.ascontiguousarray(ipS), np.ascontiguousarray(fpS), rngS, gptr, gcols, gbptr, gbidx)
 
 
 _QUNITS = {"pos": "m", "vel": "m/s", "acc": "m/s^2", "angvel": "rad/s", "angacc": "rad/s^2"}

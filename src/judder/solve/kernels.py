@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
+from judder.mbs.arrays import ModelArrays  # noqa: E402  (imported again by the generated module)
 from judder.mbs.bodies import body_dynamics_one, body_kinematics, body_kinematics_one  # noqa: E402
 from judder.mbs.signals import eval_inputs  # noqa: E402  (imported again by the generated module)
 from judder.solve.newton import record_quaternions, schur_factor, schur_solve, transport  # noqa: E402  (inlined)
@@ -35,7 +36,7 @@ STATS_NAMES = ("steps", "rhs_calls", "jacobians", "factorisations", "newton_fail
 def f_eval(t, y, M, W, du, ydot):
     """ydot = f(t, y, u(t) + du): inputs from their signals plus an offset (for linearisation)."""
     u = W[4]
-    eval_inputs(t, M[7], M[8], M[9], u)
+    eval_inputs(t, M.sig_kind, M.sig_par, M.sig_tab, u)
     for k in range(du.shape[0]):
         u[k] += du[k]
     rhs(t, y, u, ydot, M, W)
@@ -91,12 +92,12 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
     on those columns, and every force on those bodies from them is in the sub-model), and much
     cheaper when one body (the car's chassis) meets every element: the coloured version then needs
     about 13 colours per body. ``gsel``: only these groups' columns (empty: all, from zero)."""
-    ipS, fpS, rngS, gptr, gcols, gbptr, gbidx = JG[0], JG[1], JG[2], JG[3], JG[4], JG[5], JG[6]
+    ipS, fpS, rngS, gptr, gcols, gbptr, gbidx = JG.ip, JG.fp, JG.rng, JG.gptr, JG.gcols, JG.gbptr, JG.gbidx
     n = y.shape[0]
-    nb = M[0]
+    nb = M.nb
     kin = W[0]
     u = W[4]
-    eval_inputs(t, M[7], M[8], M[9], u)
+    eval_inputs(t, M.sig_kind, M.sig_par, M.sig_tab, u)
     for k in range(du.shape[0]):
         u[k] += du[k]
     body_kinematics(y, nb, kin)
@@ -110,7 +111,7 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
         ng = gptr.shape[0] - 1
     for gg in range(ng):
         g = gsel[gg] if gsel.shape[0] > 0 else gg
-        Mg = (M[0], M[1], M[2], ipS, fpS, M[5], rngS[g], M[7], M[8], M[9])
+        Mg = ModelArrays(M.nb, M.bodies, M.gravity, ipS, fpS, M.tab, rngS[g], M.sig_kind, M.sig_par, M.sig_tab)
         b0, b1 = gbptr[g], gbptr[g + 1]
         _group_eval(t, y, u, Mg, W, gbidx, b0, b1, f0)
         for q in range(gptr[g], gptr[g + 1]):
@@ -134,9 +135,9 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
 def jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, JG, J):
     """The grouped Jacobian when the model provides groups, else the coloured one. Returns the
     number of right-hand-side evaluations it took."""
-    if JG[3].shape[0] > 1:
+    if JG.gptr.shape[0] > 1:
         fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, np.zeros(0, dtype=np.int64))
-        return JG[3].shape[0] - 1 + JG[4].shape[0]
+        return JG.gptr.shape[0] - 1 + JG.gcols.shape[0]
     fd_jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, J)
     return cptr.shape[0] - 1
 
@@ -167,7 +168,7 @@ def jacobian_part(t, y, M, W, du, typ, rptr, ridx, JG, J, RG, i):
     fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel)
     cost = 0
     for g in gsel:
-        cost += 1 + JG[3][g + 1] - JG[3][g]
+        cost += 1 + JG.gptr[g + 1] - JG.gptr[g]
     return cost
 
 
@@ -283,7 +284,7 @@ def integrate(t0, yn, ynm1, hist, J, NW, t_out, h, order, M, W, typ, sc, cptr, c
     Jacobian renewals. Returns the time reached.
     """
     n = yn.shape[0]
-    nb = M[0]
+    nb = M.nb
     maxit = iopt[0]
     maxhalf = iopt[1]
     jac_age_max = iopt[2]

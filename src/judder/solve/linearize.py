@@ -150,7 +150,7 @@ def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0
         if e.states.stop > e.states.start:
             s0 = e.states.start - NBS * nb + 12 * nb
             groups.append((e.name, s0, s0 + e.states.stop - e.states.start))
-    bp = cm.M[1]
+    bp = cm.M.bodies
     return LinearModel(A=A, B=B, C=C, D=D, state_names=names, input_names=inputs,
                        output_names=[cm.channel_names[i] for i in out_idx],
                        output_units=[cm.channel_units[i] for i in out_idx], nb=nb, body_names=list(cm.body_names),

@@ -123,9 +123,9 @@ def _unit_of_input(cm: CompiledModel, name: str) -> str:
 
 
 def _apply_control(cm: CompiledModel, M: tuple, values: dict, t: float, log: dict) -> None:
-    """Hold each controlled input at its new value in this run's signal arrays ``M[7]``, ``M[8]``
+    """Hold each controlled input at its new value in this run's signal arrays ``M.sig_kind/sig_par``
     (copies: the compiled model itself is never changed, so it can serve other runs)."""
-    si, sp = M[7], M[8]
+    si, sp = M.sig_kind, M.sig_par
     for name, v in values.items():
         if name not in cm.input_names:
             raise ModelError(f"the controller sets unknown input {name!r}; the model has {cm.input_names}")
@@ -196,7 +196,7 @@ def partial_refresh_map(cm: CompiledModel, adj: list[set[int]]) -> tuple:
     bodies whose rows those columns reach (they must not have turned since the Jacobian).
     Empty when the model uses the coloured Jacobian."""
     nb = cm.nb
-    if len(cm.JG[3]) <= 1:         # gptr: one group or none
+    if len(cm.JG.gptr) <= 1:         # gptr: one group or none
         z = np.zeros(1, dtype=np.int64)
         return z, z[:0], z, z[:0]
     with_states = [e for e in cm.elements if e.states.stop > e.states.start]
@@ -222,7 +222,7 @@ def row_scale(cm: CompiledModel) -> np.ndarray:
     M + beta C + beta^2 K, near symmetric and positive definite, so the block LU can pivot inside
     its diagonal blocks without growth (a 0.4 kg pinion beside a 1300 kg body otherwise loses 5
     digits)."""
-    bp = cm.M[1][:cm.nb]
+    bp = cm.M.bodies[:cm.nb]
     return np.column_stack([bp[:, 0], bp[:, 0], bp[:, 0], bp[:, 1], bp[:, 5], bp[:, 9]]).ravel().copy()
 
 
@@ -278,7 +278,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     W = cm.work()
     M = cm.M
     if controller is not None:        # the controller's inputs go into this run's own signal arrays
-        M = tuple(cm.M[:7]) + (cm.M[7].copy(), cm.M[8].copy()) + tuple(cm.M[9:])
+        M = cm.M._replace(sig_kind=cm.M.sig_kind.copy(), sig_par=cm.M.sig_par.copy())
     out = np.zeros((len(ts), len(cm.channel_names)))
     Y = np.zeros((len(ts) if store_states else 1, n))
     yn = y_start.copy()

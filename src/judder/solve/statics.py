@@ -99,25 +99,25 @@ def equilibrium(cm: CompiledModel, y0: np.ndarray | None = None, t: float = 0.0,
     (the relaxation integrates in time, but a road step or a sweep later in the signal does not
     reach it); ``du`` offsets them (a rig's road heights, a steering angle), held constant.
     """
-    if du is None and len(cm.input_names) and relax and not keep_velocity and np.any(cm.M[7][:, 0] != 0):
+    if du is None and len(cm.input_names) and relax and not keep_velocity and np.any(cm.M.sig_kind[:, 0] != 0):
         du = np.zeros(len(cm.input_names))   # the relaxation runs in time: hold the inputs at t
     if du is not None and len(cm.input_names):
-        saved = (cm.M[7].copy(), cm.M[8].copy())
+        saved = (cm.M.sig_kind.copy(), cm.M.sig_par.copy())
         u = np.empty(len(cm.input_names))
-        cm.code.eval_inputs(float(t), cm.M[7], cm.M[8], cm.M[9], u)
-        cm.M[7][:, 0] = 0                     # every input held constant at its value + du
-        cm.M[8][:, 0] = u + np.asarray(du, float)
+        cm.code.eval_inputs(float(t), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
+        cm.M.sig_kind[:, 0] = 0                     # every input held constant at its value + du
+        cm.M.sig_par[:, 0] = u + np.asarray(du, float)
         try:
             return equilibrium(cm, y0, t, keep_velocity, free_states, tol_force, relax, max_iter)
         finally:
-            cm.M[7][:] = saved[0]
-            cm.M[8][:] = saved[1]
+            cm.M.sig_kind[:] = saved[0]
+            cm.M.sig_par[:] = saved[1]
     y_ref = (cm.y0 if y0 is None else np.asarray(y0, float)).copy()
     nb = cm.nb
     if not keep_velocity:
         for b in range(nb):
             y_ref[NBS * b + 7:NBS * b + 13] = 0.0
-    bp = cm.M[1]
+    bp = cm.M.bodies
     mass = bp[:nb, 0]
     fscale = max(1.0, float(np.max(mass)) * 9.81) if nb else 1.0
     tol = max(tol_force, 1e-9 * fscale)
@@ -147,7 +147,7 @@ def body_residual(cm: CompiledModel, t: float, y: np.ndarray, W=None) -> tuple[f
     if not nb:
         return 0.0, 0.0
     yd = cm.f(t, y, W=W)
-    bp = cm.M[1]
+    bp = cm.M.bodies
     iv, iw = _pose_index(nb)[2:]
     rf = float(np.abs(bp[:nb, 0, None] * yd[iv]).max())
     rt = float(np.abs(np.einsum("bij,bj->bi", bp[:nb, 1:10].reshape(nb, 3, 3), yd[iw])).max())
@@ -228,7 +228,7 @@ def _gauss_newton(cm, y_ref, t, keep_velocity, free_states, tol, max_iter, W):
     are left out of the step."""
     nb = cm.nb
     nz = cm.n - NBS * nb
-    bp = cm.M[1]
+    bp = cm.M.bodies
     mass = bp[:nb, 0]
     J = bp[:nb, 1:10].reshape(nb, 3, 3)
     fscale = max(1.0, float(np.max(mass)) * 9.81) if nb else 1.0

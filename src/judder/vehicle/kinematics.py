@@ -250,7 +250,7 @@ def rig_equilibrium(cm, y0=None, tol_force: float = 1e-3, max_iter: int = 60, du
     nz = cm.n - NBS * nb
     for b in range(nb):
         y_ref[NBS * b + 7:NBS * b + 13] = 0.0
-    bp = cm.M[1]
+    bp = cm.M.bodies
     mass = bp[:nb, 0]
     J = bp[:nb, 1:10].reshape(nb, 3, 3)
     W = cm.work()
