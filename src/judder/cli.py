@@ -63,32 +63,82 @@ def _register_groups() -> None:
                 raise
 
 
+def _click_exceptions() -> dict[str, tuple[type, ...]]:
+    """The exception classes the installed typer raises: since typer 0.2x its own copy of click
+    (``typer._click``), before that click itself. Both are looked up, so an upgrade either way keeps
+    usage errors short (the traceback and status 1 of issue 17 came from catching only click's)."""
+    import importlib
+    mods = []
+    for name in ("typer._click.exceptions", "click.exceptions"):
+        try:
+            mods.append(importlib.import_module(name))
+        except ImportError:
+            pass
+
+    def pick(attr: str, *extra: type) -> tuple[type, ...]:
+        return tuple({*extra, *(getattr(m, attr) for m in mods if hasattr(m, attr))})
+    return {"click": pick("ClickException"), "exit": pick("Exit", typer.Exit), "abort": pick("Abort", typer.Abort),
+            "help": pick("NoArgsIsHelpError"), "usage": pick("UsageError")}
+
+
+def _usage_error(exc) -> None:
+    """Two lines: the command's usage and what was wrong (click's own message)."""
+    ctx = getattr(exc, "ctx", None)
+    if ctx is not None:
+        typer.echo(ctx.get_usage(), err=True)
+        hint = f" (see '{ctx.command_path} --help')"
+    else:
+        hint = ""
+    typer.echo(f"error: {exc.format_message()}{hint}", err=True)
+
+
+def _run(args: list[str]) -> int:
+    """Parse and invoke without typer's standalone handling (which turns Ctrl-C into an exit code
+    the caller cannot tell from a command's return value); every outcome is handled in ``main``."""
+    cmd = typer.main.get_command(app)
+    with cmd.make_context("judder", args) as ctx:
+        cmd.invoke(ctx)
+    return 0
+
+
 def main() -> None:
-    """Entry point of the console script: run the app, turn judder errors into short messages."""
+    """Entry point of the console script: run the app, turn judder errors into short messages.
+
+    Exit status: 0 done, 2 bad input or usage (one or two lines, no traceback), 130 interrupted
+    (where it stopped), 1 aborted."""
     _register_groups()
     as_json = "--json" in sys.argv
+    ex = _click_exceptions()
     try:
-        app(standalone_mode=False)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
+        code = _run(sys.argv[1:])
+    except ex["exit"] as exc:
+        code = exc.exit_code
+    except ex["help"] as exc:   # a group called without a command: its help
+        exc.show()
+        code = 2
+    except ex["usage"] as exc:
+        _usage_error(exc)
+        code = 2
+    except ex["click"] as exc:
+        exc.show()
+        code = exc.exit_code
     except (ModelError, SimulationError, StudyError, JudderError) as exc:
         if as_json:
             d = exc.to_dict() if hasattr(exc, "to_dict") else {"error": type(exc).__name__, "reason": str(exc)}
             typer.echo(json.dumps(d), err=False)
         else:
             typer.echo(f"error: {exc}", err=True)
-        sys.exit(2)
-    except KeyboardInterrupt:
-        typer.echo("interrupted", err=True)
-        sys.exit(130)
-    except Exception as exc:  # click usage errors and the like
-        import click
-        if isinstance(exc, click.exceptions.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        if isinstance(exc, click.exceptions.Abort):
-            sys.exit(1)
-        raise
+        code = 2
+    except KeyboardInterrupt as exc:   # judder.errors.Interrupted says where the job stopped
+        where = getattr(exc, "where", "")
+        if as_json:
+            typer.echo(json.dumps({"error": "Interrupted", "reason": where or "interrupted"}))
+        typer.echo(f"interrupted: {where}" if where else "interrupted", err=True)
+        code = 130
+    except (ex["abort"] + (EOFError,)):
+        typer.echo("aborted", err=True)
+        code = 1
+    sys.exit(code)
 
 
 if __name__ == "__main__":

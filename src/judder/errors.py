@@ -57,3 +57,13 @@ class StudyError(JudderError):
 
     def to_dict(self) -> dict:
         return {"error": "StudyError", "reason": str(self)}
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) or SIGTERM, with where the job stopped ("t = 1.25 s of 3 s", "12 of 25 runs
+    stored"). A KeyboardInterrupt, so ``except Exception`` (a study's per-run error capture) lets it
+    through; the CLI prints it and exits with status 130."""
+
+    def __init__(self, where: str = ""):
+        self.where = where
+        super().__init__(where)

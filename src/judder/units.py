@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from typing import TYPE_CHECKING, Any
 
 from judder.errors import ModelError
@@ -76,8 +77,38 @@ def _dim_text(q: pint.Quantity) -> str:
     return "dimensionless" if d == "dimensionless" else d
 
 
+# pint evaluates '**' / '^' with Python's integer power: '9**9**9 kg' never returns. A unit string
+# may hold powers of plain numbers up to this size, never chained and never computed exponents.
+MAX_EXPONENT = 16
+MAX_QUANTITY_TEXT = 1000
+_SUPERSCRIPTS = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
+_SUPERSCRIPT_RUN = re.compile("[⁰¹²³⁴⁵⁶⁷⁸⁹⁻]+")
+_POWER = re.compile(r"(\*\*|\^)\s*(\(?\s*[+-]?\s*(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*\)?)?")
+
+
+def check_unit_text(text: str, *, field: str | None = None, file: str | None = None) -> None:
+    """Refuse a quantity or unit string that would make pint do unbounded work (before pint sees it):
+    longer than MAX_QUANTITY_TEXT, an exponent that is not a plain number, larger than MAX_EXPONENT,
+    or chained (``a**b**c``)."""
+    if len(text) > MAX_QUANTITY_TEXT:
+        raise ModelError(f"quantity text of {len(text)} characters; at most {MAX_QUANTITY_TEXT}",
+                         file=file, field=field)
+    t = _SUPERSCRIPT_RUN.sub(lambda m: "**" + m.group().translate(_SUPERSCRIPTS), text)
+    for m in _POWER.finditer(t):
+        exp = m.group(2)
+        if exp is None or (exp.strip().startswith("(") != exp.strip().endswith(")")):
+            raise ModelError(f"exponent in {text!r} must be a plain number", file=file, field=field)
+        if abs(float(exp.strip(" ()").replace(" ", ""))) > MAX_EXPONENT:
+            raise ModelError(f"exponent {exp.strip()} in {text!r} is too large (at most {MAX_EXPONENT})",
+                             file=file, field=field)
+        if t[m.end():].lstrip().startswith(("**", "^")):
+            raise ModelError(f"chained exponents in {text!r}: write one power", file=file, field=field)
+
+
 def parse_quantity(value: Any, *, field: str | None = None, file: str | None = None) -> pint.Quantity:
     """Parse a number or a string with units into a pint quantity."""
+    if isinstance(value, str):
+        check_unit_text(value, field=field, file=file)
     import pint
     ureg = registry()
     if isinstance(value, bool):

@@ -81,10 +81,17 @@ def design_table(
     resolution: int | None = None,
 ):
     from judder.doe.designs import make_design
+    from judder.doe.study import check_design_size
 
     factors = [n.strip() for n in names.split(",")] if names else k
     if not factors:
         raise ModelError("give the number of factors (--k) or their names (--names)")
+    n_factors = len(factors) if isinstance(factors, list) else k
+    if n_factors < 1:
+        raise ModelError(f"--k must be at least 1, got {k}", field="--k")
+    if center < 0 or (runs is not None and runs < 1):
+        raise ModelError("--center must be 0 or more and --runs 1 or more", field="--center/--runs")
+    check_design_size(kind, n_factors, center=center, runs=runs, generators=generators)
     opts: dict = {}
     if kind in ("ccd", "central_composite"):
         a = alpha if alpha in ("orthogonal", "rotatable") else _float(alpha, "--alpha")
@@ -97,7 +104,9 @@ def design_table(
         opts = {"n_runs": runs, "seed": seed}
     elif kind == "fractional_factorial":
         opts = {"generators": generators, "resolution": resolution}
-    return make_design(kind, factors, **opts)
+    d = make_design(kind, factors, **opts)
+    check_design_size(kind, n_factors, runs=d.n_runs)
+    return d
 
 
 def _float(text: str, field: str) -> float:

@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from judder.doe.designs import Design, make_design
@@ -98,23 +97,37 @@ class StudySpec(_Spec):
     report: str | None = None
 
 
+# A design is built (and a study's runs stored) before any run starts: bound what a few characters of
+# a study file or option can ask for (2^k grows past memory long before k = 64).
+MAX_FACTORS = 50
+MAX_RUNS = 10_000
+
+
+def check_design_size(kind: str, k: int, *, center: int = 0, runs: int | None = None,
+                      generators: str | None = None, file: str | None = None) -> None:
+    """Refuse a design with more than MAX_FACTORS factors or MAX_RUNS runs, before it is built."""
+    if k > MAX_FACTORS:
+        raise ModelError(f"{k} factors; a design takes 1 to {MAX_FACTORS}", file=file, field="factors")
+    cube = 2 ** sum(1 for w in generators.split() if len(w.lstrip("+-")) == 1) if generators else 2 ** k
+    n = {"full_factorial": 2 ** k, "ccd": cube + 2 * k + center, "central_composite": cube + 2 * k + center,
+         "fractional_factorial": cube if generators else 0, "box_behnken": 2 * k * (k - 1) + center,
+         "lhs": runs or 0, "latin_hypercube": runs or 0}.get(kind, 0)
+    if n > MAX_RUNS or center > MAX_RUNS:
+        raise ModelError(f"a {kind} design of {k} factors has {max(n, center)} runs; at most {MAX_RUNS}",
+                         file=file, field="design")
+
+
 def _goal(g: str) -> str:
     return {"minimise": "minimize", "maximise": "maximize"}.get(g, g)
 
 
 def load_spec(path) -> StudySpec:
+    """Read and check a study file; the model files' YAML reader, so duplicate keys, alias bombs,
+    directories and binary files are refused with the file and line."""
+    from judder.model.yamlio import load_yaml
+
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ModelError("study file not found", file=str(path)) from None
-    except yaml.YAMLError as exc:
-        line = getattr(getattr(exc, "problem_mark", None), "line", None)
-        raise ModelError(
-            f"not valid YAML: {getattr(exc, 'problem', exc)}",
-            file=str(path),
-            line=None if line is None else line + 1,
-        ) from None
+    data, smap = load_yaml(path)
     if not isinstance(data, dict):
         raise ModelError("a study file must be a mapping", file=str(path))
     try:
@@ -137,7 +150,8 @@ def load_spec(path) -> StudySpec:
                 parts.append(str(p))
             node = node[p] if isinstance(node, (dict, list)) and _has(node, p) else None
         more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
-        raise ModelError(err["msg"] + more, file=str(path), field=".".join(parts)) from None
+        _, line = smap.locate(tuple(p for p in loc if isinstance(p, (str, int))))
+        raise ModelError(err["msg"] + more, file=str(path), line=line, field=".".join(parts)) from None
 
 
 def _has(node, p) -> bool:
@@ -180,10 +194,14 @@ class Study:
             if not d.runs:
                 raise ModelError("a Latin hypercube needs 'runs'", file=self.file, field="design.runs")
             opts = {"n_runs": d.runs, "seed": d.seed}
+        check_design_size(d.type, len(self.factors), center=d.center, runs=d.runs, generators=d.generators,
+                          file=self.file)
         try:
-            return make_design(d.type, self.factors, **opts)
+            design = make_design(d.type, self.factors, **opts)
         except ModelError as exc:
             raise ModelError(exc.reason, file=self.file, field="design") from None
+        check_design_size(d.type, len(self.factors), runs=design.n_runs, file=self.file)
+        return design
 
     def fingerprint(self) -> str:
         """What makes two runs of 'the same study' (execution, steps and outputs may change)."""

@@ -96,7 +96,8 @@ class Table:
 
 def _si_factor(unit: str, file: str, column: str) -> tuple[float, str]:
     """Factor to SI and the SI unit text for a unit string from a header."""
-    from judder.units import SI_UNITS, ureg
+    from judder.units import SI_UNITS, check_unit_text, ureg
+    check_unit_text(unit, file=file, field=f"column {column!r} unit")
     try:
         q = ureg.Quantity(1.0, unit)
         base = q.to_base_units()

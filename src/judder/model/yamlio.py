@@ -71,7 +71,31 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     pass
 
 
-def _build(loader: _Loader, node: yaml.Node, path: Loc, smap: SourceMap, file: str | None) -> Any:
+# An alias makes the builder (and everything after it: validation, hashing) walk its anchor's tree
+# again; nested aliases multiply ("billion laughs": a few hundred bytes -> minutes and gigabytes).
+# Values reached again through aliases are counted and refused beyond this many.
+MAX_ALIAS_VALUES = 100_000
+
+
+class _Walk:
+    """Per document: the nodes built once, and the values built again through aliases."""
+
+    def __init__(self) -> None:
+        self.seen: set[int] = set()
+        self.repeated = 0
+
+
+def _build(loader: _Loader, node: yaml.Node, path: Loc, smap: SourceMap, file: str | None,
+           walk: _Walk | None = None) -> Any:
+    walk = walk if walk is not None else _Walk()
+    if id(node) in walk.seen:
+        walk.repeated += 1
+        if walk.repeated > MAX_ALIAS_VALUES:
+            raise ModelError(f"YAML aliases expand to more than {MAX_ALIAS_VALUES} values (anchor on this "
+                             "line); write the data out or use a property file", file=file,
+                             line=node.start_mark.line + 1, field=dotted(path) or None)
+    else:
+        walk.seen.add(id(node))
     smap.set(path, file, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
         loader.flatten_mapping(node)  # resolves YAML merge keys (<<)
@@ -87,12 +111,12 @@ def _build(loader: _Loader, node: yaml.Node, path: Loc, smap: SourceMap, file: s
                 where = f" (first given on line {first[1]})" if first else ""
                 raise ModelError(f"duplicate key {key!r}{where}", file=file,
                                  line=knode.start_mark.line + 1, field=dotted(path + (key,)))
-            out[key] = _build(loader, vnode, path + (key,), smap, file)
+            out[key] = _build(loader, vnode, path + (key,), smap, file, walk)
             # the key's line is where people look for a field; the value may start later
             smap.set(path + (key,), file, knode.start_mark.line + 1)
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [_build(loader, v, path + (i,), smap, file) for i, v in enumerate(node.value)]
+        return [_build(loader, v, path + (i,), smap, file, walk) for i, v in enumerate(node.value)]
     return loader.construct_object(node, deep=True)
 
 

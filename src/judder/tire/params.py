@@ -79,8 +79,9 @@ class TireParameters:
 
 
 def _unit_factor(unit: str, kind: str, *, path, line) -> float:
-    from judder.units import ureg
+    from judder.units import check_unit_text, ureg
     text = _UNIT_ALIASES.get(unit.strip().lower(), unit.strip())
+    check_unit_text(text, file=path, field=f"UNITS.{kind}")
     try:
         q = ureg.Quantity(1.0, text)
         return float(q.to(_SI[kind]).magnitude)
