@@ -13,7 +13,7 @@ import sys
 import typer
 
 from judder import __version__
-from judder.errors import JudderError, ModelError, SimulationError, StudyError
+from judder.errors import Interrupted, JudderError, ModelError, SimulationError, StudyError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="judder: brake-judder and steering-vibration simulation.")
@@ -92,6 +92,18 @@ def _usage_error(exc) -> None:
     typer.echo(f"error: {exc.format_message()}{hint}", err=True)
 
 
+def _terminate_as_interrupt() -> None:
+    """SIGTERM stops a job like Ctrl-C (pool workers ended, finished runs kept, status 143)."""
+    import signal
+
+    def handler(signum, frame):
+        raise Interrupted("terminated (SIGTERM)", code=128 + signum)
+    try:
+        signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (an embedding application): leave signals alone
+        pass
+
+
 def _run(args: list[str]) -> int:
     """Parse and invoke without typer's standalone handling (which turns Ctrl-C into an exit code
     the caller cannot tell from a command's return value); every outcome is handled in ``main``."""
@@ -107,6 +119,7 @@ def main() -> None:
     Exit status: 0 done, 2 bad input or usage (one or two lines, no traceback), 130 interrupted
     (where it stopped), 1 aborted."""
     _register_groups()
+    _terminate_as_interrupt()
     as_json = "--json" in sys.argv
     ex = _click_exceptions()
     try:
@@ -134,7 +147,7 @@ def main() -> None:
         if as_json:
             typer.echo(json.dumps({"error": "Interrupted", "reason": where or "interrupted"}))
         typer.echo(f"interrupted: {where}" if where else "interrupted", err=True)
-        code = 130
+        code = getattr(exc, "code", 130)
     except (ex["abort"] + (EOFError,)):
         typer.echo("aborted", err=True)
         code = 1

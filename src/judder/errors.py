@@ -64,6 +64,7 @@ class Interrupted(KeyboardInterrupt):
     stored"). A KeyboardInterrupt, so ``except Exception`` (a study's per-run error capture) lets it
     through; the CLI prints it and exits with status 130."""
 
-    def __init__(self, where: str = ""):
+    def __init__(self, where: str = "", code: int = 130):
         self.where = where
+        self.code = code  # exit status: 128 + the signal (130 Ctrl-C, 143 SIGTERM)
         super().__init__(where)

@@ -18,7 +18,10 @@ import contextlib
 import functools
 import importlib
 import os
+import signal
 import socket
+import sys
+import threading
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -55,10 +58,48 @@ def _warm_up_hook(evaluator: Callable) -> Callable | None:
     return getattr(fn, "warm_up", None)
 
 
-def _init_worker(evaluator: Callable) -> None:
-    """A pool worker's start: its own run count (a forked worker inherits its parent's), then the
+def _die_with_parent(parent_pid: int) -> None:
+    """A worker must not outlive the study process (a killed study left workers running for ever,
+    holding the study file and hundreds of MB each). Linux: the kernel sends SIGKILL when the
+    parent goes (prctl PR_SET_PDEATHSIG); everywhere: a thread that exits when the parent is gone
+    (a changed parent pid, or the study process no longer there: forkserver workers)."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(Exception):
+            import ctypes
+            PR_SET_PDEATHSIG = 1
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    ppid = os.getppid()
+
+    def gone() -> bool:
+        if os.getppid() != ppid:
+            return True
+        try:
+            os.kill(parent_pid, 0)
+        except ProcessLookupError:
+            return True
+        except OSError:  # exists, not ours to signal
+            pass
+        return False
+
+    if gone():  # the parent died before the prctl above took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while not gone():
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="judder-parent-watchdog", daemon=True).start()
+
+
+def _init_worker(evaluator: Callable, parent_pid: int | None = None) -> None:
+    """A pool worker's start: tied to its parent's life, deaf to Ctrl-C (the study process handles
+    it and stops the pool), its own run count (a forked worker inherits its parent's), then the
     evaluator's ``warm_up()`` if it has one. A failing warm-up is ignored: the runs then fail with
     the real error, recorded like any other."""
+    if parent_pid is not None:
+        _die_with_parent(parent_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _PROCESS["runs"] = 0
     hook = _warm_up_hook(evaluator)
     t0 = time.perf_counter()
@@ -180,8 +221,27 @@ def worker_pool(evaluator: Callable, workers: int, scheduler: str | None = None)
     if scheduler or workers <= 0:
         yield None
         return
-    with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(evaluator,)) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(evaluator, os.getpid()))
+    try:
         yield pool
+    except BaseException:  # an interrupt or an error: the runs in flight are not waited for
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers now (shutdown alone waits for running runs)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.terminate()
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.join(5)
+            if p.is_alive():
+                p.kill()
 
 
 def _run_pool(pool: ProcessPoolExecutor, evaluator, tasks, finish) -> None:

@@ -24,7 +24,7 @@ from judder.doe.designs import Design, make_design
 from judder.doe.factors import Factor, parameters, to_natural
 from judder.doe.runner import load_evaluator, run_tasks, worker_pool
 from judder.doe.store import StudyStore
-from judder.errors import ModelError, StudyError
+from judder.errors import Interrupted, ModelError, StudyError
 
 Num = float | str
 
@@ -329,6 +329,14 @@ class Study:
             result["timings"] = timings
             store.set_meta("result", _jsonable(result))
             return _jsonable(result)
+        except KeyboardInterrupt as exc:  # each finished run is committed; nothing else is written
+            n = len(store.done_ids("design"))
+            raise Interrupted(
+                (f"{exc.where}; " if getattr(exc, "where", "") else "")
+                + f"study {self.spec.name}: {n} of {design.n_runs} "
+                f"design runs are in {self.store_path}, continue with --resume (no report written)",
+                code=getattr(exc, "code", 130),
+            ) from None
         finally:
             store.close()
 

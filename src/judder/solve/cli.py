@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import typer
 
-from judder.errors import ModelError
+from judder.errors import Interrupted, ModelError
 from judder.units import SI_UNITS
 
 
@@ -41,12 +41,17 @@ def simulate_file(path, out: str | Path | None = None, t_end: float | None = Non
         Result.check_format(out)
     cm = _compiled(path, overrides)
     y0, st = _start_state(cm, statics)
-    res = simulate(cm, t_end=t_end, step=step, output_rate=output_rate, method=method, y0=y0, progress=progress,
-                   metadata={"overrides": overrides or {}, "model_file": str(path)})
-    written = None
-    if out is not None:
-        res.write(out)
-        written = str(out)
+    try:
+        res = simulate(cm, t_end=t_end, step=step, output_rate=output_rate, method=method, y0=y0,
+                       progress=progress, metadata={"overrides": overrides or {}, "model_file": str(path)})
+        written = None
+        if out is not None:
+            res.write(out)   # atomic: an interrupt while writing leaves no part of a file
+            written = str(out)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(f"{getattr(exc, 'where', '') or 'simulation stopped'}; "
+                          + (f"{out} not written" if out is not None else "nothing written"),
+                          code=getattr(exc, "code", 130)) from None
     summary = {"model": cm.model.name, "states": cm.n, "channels": len(res.names), "samples": len(res.t),
                "t_end": float(res.t[-1]), "wall_time_s": res.metadata["wall_time_s"],
                "real_time_factor": res.metadata["real_time_factor"], "stats": res.metadata["stats"],

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from judder.errors import ModelError, SimulationError
+from judder.errors import Interrupted, ModelError, SimulationError
 from judder.mbs.compile import CompiledModel, compile_model
 from judder.model.schema import Model
 
@@ -303,6 +303,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
             k = k1
             if bar is not None:
                 bar.update(task, completed=t - ts[0], t=t)
+    except KeyboardInterrupt as exc:   # Ctrl-C lands between compiled chunks: say how far it got
+        raise Interrupted(f"simulation stopped at t = {t:.4g} s of {float(ts[-1]):.4g} s",
+                          code=getattr(exc, "code", 130)) from None
     finally:
         if bar is not None:
             bar.stop()
