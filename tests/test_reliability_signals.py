@@ -87,7 +87,7 @@ def test_interrupted_simulate_says_where_exits_130_writes_nothing(tmp_path):
     assert warm.wait(600) == 0, warm.stderr.read()
     start_s = time.time() - t0
     out = tmp_path / "run.parquet"
-    proc = _popen(["simulate", str(QC), "--t-end", "20000", "-o", str(out)])
+    proc = _popen(["simulate", str(QC), "--t-end", "8000", "-o", str(out)])
     try:
         time.sleep(start_s + 3.0)
         assert proc.poll() is None
@@ -96,7 +96,7 @@ def test_interrupted_simulate_says_where_exits_130_writes_nothing(tmp_path):
     finally:
         _end(proc)
     assert proc.returncode == 130, stderr
-    assert "simulation stopped at t = " in stderr and "of 2e+04 s" in stderr and "not written" in stderr
+    assert "simulation stopped at t = " in stderr and "of 8000 s" in stderr and "not written" in stderr
     assert "Traceback" not in stderr and stdout == ""
     assert list(tmp_path.iterdir()) == []      # neither the result nor a temporary part of it
 

@@ -83,3 +83,31 @@ def write_text(path: str | Path, text: str) -> None:
 def write_bytes(path: str | Path, data: bytes) -> None:
     with atomic_open(path, "wb") as fh:
         fh.write(data)
+
+
+def check_writable(path: str | Path, field: str | None = None) -> Path:
+    """Refuse an output path that cannot be written, before the work that fills it starts: a
+    directory, a path below a file, or a directory where no file can be made (read-only, a system
+    directory, no permission). The test is a real file made and removed where the output's
+    directory is (or its nearest existing parent, which ``atomic_write`` would extend), so it holds
+    for root and on read-only mounts. Returns the path."""
+    from judder.errors import ModelError
+    p = Path(path)
+    if str(path) == "" or p.name in ("", ".", ".."):
+        raise ModelError(f"output path {str(path)!r} names no file", field=field)
+    if p.is_dir():
+        raise ModelError(f"cannot write {p}: it is a directory", field=field)
+    parent = p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ModelError(f"cannot write {p}: {parent} is a file, not a directory", field=field)
+    try:
+        fd, name = tempfile.mkstemp(prefix=".judder-check.", dir=parent)
+    except OSError as exc:
+        raise ModelError(f"cannot write {p}: no file can be made in {parent} ({exc.strerror})",
+                         field=field) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
+    return p

@@ -47,6 +47,13 @@ def analyse(study, store, design, evaluator, *, workers: int, scheduler: str | N
     }
     if len(runs) < design.n_runs:
         raise StudyError(f"only {len(runs)} of {design.n_runs} runs are in the study file")
+    if not ok:  # nothing to analyse is a failed study, not a finished one
+        raise StudyError(f"all {len(runs)} design runs failed, the first with: {failed[0]['error']} "
+                         f"(the runs and their errors are in {store.path})")
+    returned = sorted(set().union(*(r["responses"] or {} for r in ok)))
+    missing = [r.name for r in spec.responses if r.name not in returned]
+    if missing:
+        raise StudyError(f"no run returned response(s) {missing}; the evaluator returns {returned}")
     if failed:
         result["notes"].append(f"{len(failed)} run(s) failed and are left out of the analysis")
     X = np.array([r["coded"] for r in ok]) if ok else np.zeros((0, len(names)))

@@ -158,6 +158,10 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print JSON."),
     ) -> None:
         """Print a design in coded units with the point type of each run."""
+        if csv:
+            from judder.io import check_writable
+
+            check_writable(csv, "--csv")
         d = design_table(kind, k, names, alpha, face, center, runs, seed, generators, resolution)
         if csv:
             from judder.doe.plots import atomic_write

@@ -248,6 +248,11 @@ class Study:
         that many of them (in run order); while runs are missing the steps are left for a resume and
         the result only counts the runs (``complete`` false)."""
         t_start = time.perf_counter()
+        from judder.io import check_writable
+
+        check_writable(self.store_path, "store")   # outputs checked before any run
+        if report:
+            check_writable(self.report_path, "report")
         evaluator = load_evaluator(self.spec.evaluator, self.spec.evaluator_options, file=self.file)
         workers = self.spec.execution.workers if workers is None else workers
         scheduler = scheduler or self.spec.execution.scheduler

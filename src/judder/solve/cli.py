@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 import typer
 
-from judder.errors import Interrupted, ModelError
+from judder.errors import Interrupted, ModelError, SimulationError
+from judder.io import check_writable
 from judder.units import SI_UNITS
 
 
@@ -22,25 +23,51 @@ def _compiled(path: str | Path, overrides: dict[str, Any] | None):
     return compile_model(model, file=str(path))
 
 
-def _start_state(cm, statics: bool):
+def _start_state(cm, statics: bool, allow_unconverged: bool = False):
+    """The start state: the model's pose, or its static equilibrium. Statics that does not converge
+    is an error (a run from a state that is not at rest is not what was asked for) unless
+    ``allow_unconverged`` says to go on from where it stopped."""
     if not statics:
         return cm.y0, None
     from judder.solve.statics import equilibrium
     st = equilibrium(cm)
+    if not st.success and not allow_unconverged:
+        raise SimulationError(f"static equilibrium not found: largest residual force {st.residual_force:.3g} N "
+                              f"after {st.iterations} iterations (a body without support?); start from the "
+                              "model's pose with --no-statics, or go on with --allow-unconverged")
     return st.y, st
+
+
+# the largest frequency grid a command computes (one linear solve each)
+MAX_POINTS = 100_000
+
+
+def check_band(f_min: float, f_max: float, n: int) -> None:
+    """Frequency range and point count of ``frf`` and ``paths``: 0 <= f_min < f_max, both finite,
+    1 <= n <= MAX_POINTS."""
+    if not (np.isfinite(f_min) and np.isfinite(f_max) and 0 <= f_min < f_max):
+        raise ModelError(f"frequency range {f_min:g} to {f_max:g} Hz: need 0 <= f_min < f_max, both finite",
+                         field="--f-min/--f-max")
+    if not 1 <= n <= MAX_POINTS:
+        raise ModelError(f"{n} frequency points: need 1 to {MAX_POINTS}", field="--n")
 
 
 def simulate_file(path, out: str | Path | None = None, t_end: float | None = None, step: float | None = None,
                   output_rate: float | None = None, method: str | None = None, statics: bool = True,
-                  overrides: dict[str, Any] | None = None, progress: bool | None = None) -> dict:
+                  overrides: dict[str, Any] | None = None, progress: bool | None = None,
+                  allow_unconverged: bool = False) -> dict:
     """Simulate a model file (from static equilibrium unless ``statics`` is False); write the Result
     (Parquet, or CSV/.mat/.mf4 by the file's suffix) when ``out`` is given."""
     from judder.results import Result
     from judder.solve.simulate import simulate
     if out is not None:
+        check_writable(out, "--out")
         Result.check_format(out)
+    for name, v in (("--t-end", t_end), ("--step", step), ("--output-rate", output_rate)):
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ModelError(f"{v:g}: must be a positive, finite number", field=name)
     cm = _compiled(path, overrides)
-    y0, st = _start_state(cm, statics)
+    y0, st = _start_state(cm, statics, allow_unconverged)
     try:
         res = simulate(cm, t_end=t_end, step=step, output_rate=output_rate, method=method, y0=y0,
                        progress=progress, metadata={"overrides": overrides or {}, "model_file": str(path)})
@@ -62,10 +89,9 @@ def simulate_file(path, out: str | Path | None = None, t_end: float | None = Non
     return summary
 
 
-def statics_file(path, overrides=None) -> dict:
-    from judder.solve.statics import equilibrium
+def statics_file(path, overrides=None, allow_unconverged: bool = False) -> dict:
     cm = _compiled(path, overrides)
-    st = equilibrium(cm)
+    _, st = _start_state(cm, True, allow_unconverged)
     bodies = {}
     for k, b in enumerate(cm.body_names):
         o = 13 * k
@@ -77,12 +103,17 @@ def statics_file(path, overrides=None) -> dict:
 
 
 def modes_file(path, f_max: float = 200.0, overrides=None, statics: bool = True,
-               sparsity: str | Path | None = None) -> dict:
+               sparsity: str | Path | None = None, allow_unconverged: bool = False) -> dict:
     """Modes about static equilibrium; ``sparsity`` writes the occupancy picture of A (PNG)."""
     from judder.analysis.linear import modes, occupancy_figure
     from judder.solve.linearize import linearize
+    if not (np.isfinite(f_max) and f_max > 0.05):
+        raise ModelError(f"{f_max:g} Hz: the modes are listed from 0.05 Hz, need a finite f_max above it",
+                         field="--f-max")
+    if sparsity is not None:
+        check_writable(sparsity, "--sparsity")
     cm = _compiled(path, overrides)
-    y0, _ = _start_state(cm, statics)
+    y0, _ = _start_state(cm, statics, allow_unconverged)
     lin = linearize(cm, y0, inputs=[], outputs=[])
     md = modes(lin, f_max=f_max, f_min=0.05)   # below: rigid-body drift of free directions
     out = {"model": cm.model.name, "n_states": lin.n, "modes": [m.to_dict() for m in md]}
@@ -92,11 +123,12 @@ def modes_file(path, f_max: float = 200.0, overrides=None, statics: bool = True,
 
 
 def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_max: float = 50.0, n: int = 500,
-             overrides=None, statics: bool = True) -> dict:
+             overrides=None, statics: bool = True, allow_unconverged: bool = False) -> dict:
     from judder.analysis.linear import frf
     from judder.solve.linearize import linearize
+    check_band(f_min, f_max, n)
     cm = _compiled(path, overrides)
-    y0, _ = _start_state(cm, statics)
+    y0, _ = _start_state(cm, statics, allow_unconverged)
     lin = linearize(cm, y0, inputs=inputs, outputs=outputs)
     f = np.linspace(f_min, f_max, n)
     H = frf(lin, f)
@@ -113,10 +145,14 @@ def frf_file(path, inputs: list[str], outputs: list[str], f_min: float = 0.5, f_
 
 
 def paths_file(path, input_: str, output: str, paths: list[str] | None = None, source: list[str] | None = None,
-               f_min: float = 0.5, f_max: float = 50.0, n: int = 200, overrides=None, figure=None) -> dict:
+               f_min: float = 0.5, f_max: float = 50.0, n: int = 200, overrides=None, figure=None,
+               allow_unconverged: bool = False) -> dict:
     """Transfer paths about static equilibrium: the given path elements, or the cut around the
     ``source`` bodies (names, or prefixes ending in '.': ``front_left.`` for a whole corner)."""
     from judder.analysis.paths import cut_around, paths_figure, transfer_paths
+    check_band(f_min, f_max, n)
+    if figure is not None:
+        check_writable(figure, "--figure")
     cm = _compiled(path, overrides)
     if not paths and not source:
         raise ModelError("give the path elements (--path) or the source bodies (--source)", field="paths")
@@ -134,7 +170,7 @@ def paths_file(path, input_: str, output: str, paths: list[str] | None = None, s
             near = difflib.get_close_matches(name, where, n=3)
             raise ModelError(f"unknown {'input' if where is cm.input_names else 'output'} {name!r}"
                              + (f"; did you mean {near}?" if near else ""), file=str(path))
-    y0, _ = _start_state(cm, True)
+    y0, _ = _start_state(cm, True, allow_unconverged)
     pa = transfer_paths(cm, y0, input_, output, chosen, np.linspace(f_min, f_max, n))
     out = {"model": cm.model.name, **pa.to_dict()}
     if figure is not None:
@@ -147,6 +183,8 @@ def register(app: typer.Typer) -> None:
     from judder.model.overrides import parse_set
 
     set_opt = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable).")
+    unconv_opt = typer.Option(False, "--allow-unconverged",
+                              help="Go on from the last statics iterate when equilibrium is not found.")
 
     @app.command("simulate")
     def simulate_cmd(model: Path = typer.Argument(..., help="Model file (YAML)."),
@@ -156,18 +194,23 @@ def register(app: typer.Typer) -> None:
                      output_rate: float = typer.Option(None, "--output-rate", help="Samples per second."),
                      method: str = typer.Option(None, "--method", help="bdf2 (default), bdf1, radau, bdf."),
                      no_statics: bool = typer.Option(False, "--no-statics", help="Start from the model's pose."),
-                     set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
+                     set_: list[str] = set_opt, allow_unconverged: bool = unconv_opt,
+                     as_json: bool = typer.Option(False, "--json")):
         """Simulate a model from static equilibrium and write the Result."""
-        s = simulate_file(model, out, t_end, step, output_rate, method, not no_statics, parse_set(set_))
+        s = simulate_file(model, out, t_end, step, output_rate, method, not no_statics, parse_set(set_),
+                          allow_unconverged=allow_unconverged)
         emit(s, as_json, f"{s['model']}: {s['t_end']:.3f} s simulated in {s['wall_time_s']:.3f} s "
                          f"(real-time factor {s['real_time_factor']:.1f}), {s['channels']} channels"
                          + (f" -> {s['output']}" if s["output"] else ""))
 
     @app.command("statics")
     def statics_cmd(model: Path = typer.Argument(...), set_: list[str] = set_opt,
+                    allow_unconverged: bool = typer.Option(False, "--allow-unconverged",
+                                                           help="Print the last iterate (status 0) when "
+                                                           "equilibrium is not found."),
                     as_json: bool = typer.Option(False, "--json")):
-        """Static equilibrium: body positions and element forces."""
-        s = statics_file(model, parse_set(set_))
+        """Static equilibrium: body positions and element forces (status 2 when not found)."""
+        s = statics_file(model, parse_set(set_), allow_unconverged)
         lines = [f"equilibrium {'found' if s['success'] else 'NOT found'}: largest residual force "
                  f"{s['residual_force_N']:.3g} N"]
         for b, d in s["bodies"].items():
@@ -179,9 +222,10 @@ def register(app: typer.Typer) -> None:
     @app.command("modes")
     def modes_cmd(model: Path = typer.Argument(...), f_max: float = typer.Option(200.0, "--f-max"),
                   sparsity: Path = typer.Option(None, "--sparsity", help="Write the occupancy picture of A (PNG)."),
-                  set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
+                  set_: list[str] = set_opt, allow_unconverged: bool = unconv_opt,
+                  as_json: bool = typer.Option(False, "--json")):
         """Eigenmodes about static equilibrium: frequency, damping, dominant body and direction."""
-        s = modes_file(model, f_max, parse_set(set_), sparsity=sparsity)
+        s = modes_file(model, f_max, parse_set(set_), sparsity=sparsity, allow_unconverged=allow_unconverged)
         lines = [f"{'#':>3} {'f [Hz]':>9} {'zeta':>7}  mode"]
         for m in s["modes"]:
             lines.append(f"{m['index']:3d} {m['frequency_hz']:9.3f} {m['damping_ratio']:7.3f}  {m['body']} "
@@ -194,9 +238,9 @@ def register(app: typer.Typer) -> None:
                 output: list[str] = typer.Option(..., "--output", help="Sensor channel (repeatable)."),
                 f_min: float = typer.Option(0.5, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
                 n: int = typer.Option(500, "--n"), set_: list[str] = set_opt,
-                as_json: bool = typer.Option(False, "--json")):
+                allow_unconverged: bool = unconv_opt, as_json: bool = typer.Option(False, "--json")):
         """Frequency responses H(jw) from inputs to sensor channels about static equilibrium."""
-        s = frf_file(model, input_, output, f_min, f_max, n, parse_set(set_))
+        s = frf_file(model, input_, output, f_min, f_max, n, parse_set(set_), allow_unconverged=allow_unconverged)
         lines = [f"{k}: peak {v['peak_magnitude']:.4g} {v['unit']} at {v['peak_hz']:.2f} Hz"
                  for k, v in s["responses"].items()]
         emit(s, as_json, "\n".join(lines))
@@ -210,9 +254,11 @@ def register(app: typer.Typer) -> None:
                                                    "(repeatable): the paths are the elements that cut it off."),
                   f_min: float = typer.Option(0.5, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
                   n: int = typer.Option(200, "--n"), figure: Path = typer.Option(None, "--figure", help="PNG."),
-                  set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
+                  set_: list[str] = set_opt, allow_unconverged: bool = unconv_opt,
+                  as_json: bool = typer.Option(False, "--json")):
         """Transfer paths: each path's contribution to the FRF from an input to a target sensor."""
-        s = paths_file(model, input_, output, path, source, f_min, f_max, n, parse_set(set_), figure)
+        s = paths_file(model, input_, output, path, source, f_min, f_max, n, parse_set(set_), figure,
+                       allow_unconverged)
         k = int(np.argmax(s["total"]["magnitude"]))
         fk = s["frequency_hz"][k]
         lines = [f"{s['output']} / {s['input']} [{s['unit']}], receiver: {len(s['receiver'])} bodies, "

@@ -37,19 +37,33 @@ def _as_compiled(model) -> CompiledModel:
     raise TypeError(f"expected a Model or CompiledModel, got {type(model).__name__}")
 
 
+# Bounds of one run's output, kept in memory until written: samples, and samples x channels (2 GB)
+MAX_SAMPLES = 20_000_000
+MAX_OUTPUT_VALUES = 250_000_000
+
+
 def output_times(t0: float, t_end: float, step: float, output_rate: float) -> tuple[np.ndarray, float]:
     """Output instants on a grid that is a whole number of steps; returns (times, adjusted step)."""
-    if not step > 0:
-        raise ModelError(f"step must be positive, got {step}", field="simulation.step")
-    if not t_end > t0:
-        raise ModelError(f"t_end ({t_end}) must be after the start time ({t0})", field="simulation.t_end")
-    if not output_rate > 0:
-        raise ModelError(f"output_rate must be positive, got {output_rate}", field="simulation.output_rate")
+    if not (step > 0 and np.isfinite(step)):
+        raise ModelError(f"step must be positive and finite, got {step}", field="simulation.step")
+    if not (t_end > t0 and np.isfinite(t_end)):
+        raise ModelError(f"t_end ({t_end}) must be finite and after the start time ({t0})",
+                         field="simulation.t_end")
+    if not (output_rate > 0 and np.isfinite(output_rate)):
+        raise ModelError(f"output_rate must be positive and finite, got {output_rate}",
+                         field="simulation.output_rate")
     dt_out = 1.0 / output_rate
     nsub = max(1, int(round(dt_out / step)))
     h = dt_out / nsub
-    n = int(np.floor((t_end - t0) / dt_out + 1e-9))
-    return t0 + dt_out * np.arange(n + 1), h
+    n = np.floor((t_end - t0) / dt_out + 1e-9)
+    if n < 1:
+        raise ModelError(f"t_end - t0 = {t_end - t0:g} s is shorter than one output interval ({dt_out:g} s at "
+                         f"{output_rate:g} samples/s)", field="simulation.t_end")
+    if n > MAX_SAMPLES:
+        raise ModelError(f"t_end ({t_end:g} s) at {output_rate:g} samples/s gives {n:.3g} samples; at most "
+                         f"{MAX_SAMPLES:.0e}: t_end up to {t0 + MAX_SAMPLES * dt_out:g} s, or a lower output rate",
+                         field="simulation.t_end")
+    return t0 + dt_out * np.arange(int(n) + 1), h
 
 
 def simulate(model, t_end: float | None = None, step: float | None = None, output_rate: float | None = None,
@@ -78,6 +92,13 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
     method = s.method if method is None else method
     opt = options or SolverOptions()
     ts, h = output_times(t0, t_end, step, output_rate)
+    n_values = len(ts) * (len(cm.channel_names) + (cm.n if store_states else 0))
+    if n_values > MAX_OUTPUT_VALUES:
+        n_max = MAX_OUTPUT_VALUES // max(1, n_values // len(ts))
+        raise ModelError(f"{len(ts)} samples of {n_values // len(ts)} channels is {n_values * 8 / 1e9:.3g} GB of "
+                         f"output; at most {MAX_OUTPUT_VALUES * 8 / 1e9:g} GB: t_end up to "
+                         f"{t0 + (n_max - 1) / output_rate:g} s at {output_rate:g} samples/s",
+                         field="simulation.t_end")
     y_start = (cm.y0 if y0 is None else np.asarray(y0, float)).copy()
     if y_start.shape != (cm.n,):
         raise ModelError(f"initial state has {y_start.shape} entries, the model has {cm.n} states")
