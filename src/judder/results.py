@@ -30,6 +30,29 @@ from judder.io import atomic_open, atomic_write
 _RESERVED = {"t"}
 
 
+def _reader(kind: str):
+    """A result reader raises ModelError naming the file for a missing, truncated or foreign file,
+    never the reading library's own exception (pyarrow, scipy, asammdf, json, KeyError)."""
+    import functools
+
+    def wrap(fn):
+        @functools.wraps(fn)
+        def read(cls, path, *a, **kw):
+            from judder.errors import JudderError, ModelError
+            try:
+                return fn(cls, path, *a, **kw)
+            except JudderError:
+                raise
+            except FileNotFoundError:
+                raise ModelError("result file not found", file=str(path)) from None
+            except Exception as exc:  # the libraries raise many unrelated types
+                why = (str(exc).splitlines() or [""])[0][:200]   # their words, never the file's bytes
+                raise ModelError(f"not a readable judder {kind} result ({type(exc).__name__}: {why})",
+                                 file=str(path)) from None
+        return read
+    return wrap
+
+
 def _jsonable(o: Any):
     if isinstance(o, np.generic):
         return o.item()
@@ -150,6 +173,7 @@ class Result:
         return Path(path)
 
     @classmethod
+    @_reader("Parquet")
     def load(cls, path: str | Path) -> Result:
         import pyarrow.parquet as pq
         table = pq.read_table(path)
@@ -173,6 +197,7 @@ class Result:
         return Path(path)
 
     @classmethod
+    @_reader("CSV")
     def from_csv(cls, path: str | Path) -> Result:
         import pandas as pd
         with open(path, encoding="utf-8") as fh:
@@ -226,6 +251,7 @@ class Result:
         return Path(path)
 
     @classmethod
+    @_reader("MATLAB")
     def from_mat(cls, path: str | Path) -> Result:
         from scipy.io import loadmat
         d = loadmat(path, squeeze_me=True, chars_as_strings=True)
@@ -251,6 +277,7 @@ class Result:
         return Path(path)
 
     @classmethod
+    @_reader("MDF4")
     def from_mdf(cls, path: str | Path) -> Result:
         from asammdf import MDF
         mdf = MDF(str(path))

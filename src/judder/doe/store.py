@@ -35,16 +35,55 @@ CREATE TABLE IF NOT EXISTS run_info (
 """
 
 
+_OURS = {"meta", "runs", "run_info"}
+
+
+def _guarded(fn):
+    """A damaged study file (a corrupted page found while reading or writing) is a StudyError
+    naming the file, not sqlite3's own exception."""
+    import functools
+
+    @functools.wraps(fn)
+    def call(self, *a, **kw):
+        try:
+            return fn(self, *a, **kw)
+        except sqlite3.IntegrityError:
+            raise
+        except sqlite3.DatabaseError as exc:
+            raise StudyError(f"{self.path}: the study file is damaged ({exc}); restore it or remove it "
+                             "to start again") from None
+    return call
+
+
 class StudyStore:
     def __init__(self, path):
         self.path = Path(path)
+        if self.path.is_dir():
+            raise StudyError(f"{self.path}: the study file is a directory")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             self.con = sqlite3.connect(self.path, timeout=30)
+        except sqlite3.Error as exc:
+            raise StudyError(f"{self.path}: cannot open the study file ({exc})") from None
+        try:
+            # refuse another program's database before adding tables to it (--store pointing at the
+            # wrong file used to be altered silently), then check every page of ours
+            tables = {r[0] for r in self.con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+            if tables and not {"meta", "runs"} <= tables:
+                raise StudyError(f"{self.path}: not a judder study file (it holds the tables "
+                                 f"{sorted(tables - _OURS)}); give another --store")
+            check = self.con.execute("PRAGMA quick_check").fetchone()[0]
+            if check != "ok":
+                raise StudyError(f"{self.path}: the study file is damaged ({check}); restore it or remove it "
+                                 "to start again")
             self.con.executescript(SCHEMA)
             self.con.commit()
         except sqlite3.DatabaseError as exc:
+            self.con.close()
             raise StudyError(f"{self.path}: not a judder study file ({exc})") from None
+        except StudyError:
+            self.con.close()
+            raise
 
     def close(self) -> None:
         self.con.close()
@@ -56,15 +95,18 @@ class StudyStore:
         self.close()
 
     # --- metadata ---------------------------------------------------------------------------
+    @_guarded
     def get_meta(self, key: str, default=None):
         row = self.con.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
         return default if row is None else json.loads(row[0])
 
+    @_guarded
     def set_meta(self, key: str, value) -> None:
         self.con.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", (key, json.dumps(value)))
         self.con.commit()
 
     # --- runs -------------------------------------------------------------------------------
+    @_guarded
     def add_run(
         self,
         *,
@@ -107,9 +149,11 @@ class StudyStore:
         except sqlite3.IntegrityError:
             raise StudyError(f"run {stage}:{run_id} is already in {self.path}") from None
 
+    @_guarded
     def done_ids(self, stage: str = "design") -> set[int]:
         return {r[0] for r in self.con.execute("SELECT run_id FROM runs WHERE stage = ?", (stage,))}
 
+    @_guarded
     def runs(self, stage: str | None = "design") -> list[dict]:
         q = (
             "SELECT runs.*, run_info.info FROM runs LEFT JOIN run_info USING (stage, run_id)"

@@ -12,6 +12,7 @@ import hashlib
 import importlib.util
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 import judder
@@ -22,11 +23,30 @@ _TEMPLATES = [_PKG / "solve" / "newton.py", _PKG / "solve" / "kernels.py"]   # a
 _MARK = "# --- BEGIN KERNELS ---"
 
 
+_CACHE: dict[str, Path] = {}
+
+
 def cache_dir() -> Path:
+    """``$JUDDER_CACHE_DIR``, else ``$XDG_CACHE_HOME/judder`` or ``~/.cache/judder``. One that cannot
+    be written is replaced, for this process, by a private temporary directory, with a message
+    naming both and the variable to set (an unwritable cache used to fail every run)."""
     d = os.environ.get("JUDDER_CACHE_DIR")
     p = Path(d) if d else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "judder"
-    p.mkdir(parents=True, exist_ok=True)
-    return p
+    if str(p) in _CACHE:
+        return _CACHE[str(p)]
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".probe.", dir=p)
+        os.close(fd)
+        os.unlink(probe)
+        use = p
+    except OSError as exc:
+        use = Path(tempfile.mkdtemp(prefix="judder-cache-"))   # private (0700), never shared
+        print(f"judder: cache directory {p} is not writable ({exc.strerror}); compiling into {use} for "
+              "this run (set JUDDER_CACHE_DIR to a writable directory to keep the compiled code)",
+              file=sys.stderr)
+    _CACHE[str(p)] = use
+    return use
 
 
 def _source_hash() -> str:
@@ -91,9 +111,15 @@ def compiled_module():
     digest = hashlib.sha256((_source_hash() + src).encode()).hexdigest()[:16]
     name = f"judder_gen_{digest}"
     path = cache_dir() / f"{name}.py"
-    if not path.exists():
+    # the name hashes the text, so a file there with other text is damaged (truncated by a full
+    # disk or a killed writer): written again, which also makes Numba drop its cache of it
+    damaged = path.exists() and path.read_bytes() != src.encode()
+    if damaged:
+        print(f"judder: the cached module {path} was damaged; written again (JUDDER_CACHE_DIR sets where "
+              "the cache lives)", file=sys.stderr)
+    if damaged or not path.exists():
         tmp = path.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_text(src)
+        tmp.write_text(src, encoding="utf-8")
         os.replace(tmp, path)
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
