@@ -124,6 +124,7 @@ def test_help_and_version_still_exit_0():
 def test_the_cli_knows_the_installed_typer_exceptions():
     # typer >= 0.2x raises its own copy of click's exceptions (typer._click), not click's
     import typer
+
     from judder.cli import _click_exceptions
     usage = _click_exceptions()["usage"]
     try:
