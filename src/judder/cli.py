@@ -92,16 +92,17 @@ def _usage_error(exc) -> None:
     typer.echo(f"error: {exc.format_message()}{hint}", err=True)
 
 
-def _terminate_as_interrupt() -> None:
-    """SIGTERM stops a job like Ctrl-C (pool workers ended, finished runs kept, status 143)."""
+def _terminate_as_interrupt():
+    """SIGTERM stops a job like Ctrl-C (pool workers ended, finished runs kept, status 143).
+    Returns the handler it replaced (restored when ``main`` returns to a caller in Python)."""
     import signal
 
     def handler(signum, frame):
         raise Interrupted("terminated (SIGTERM)", code=128 + signum)
     try:
-        signal.signal(signal.SIGTERM, handler)
+        return signal.signal(signal.SIGTERM, handler)
     except ValueError:  # not the main thread (an embedding application): leave signals alone
-        pass
+        return None
 
 
 def _run(args: list[str]) -> int:
@@ -119,7 +120,7 @@ def main() -> None:
     Exit status: 0 done, 2 bad input or usage (one or two lines, no traceback), 130 interrupted
     (where it stopped), 1 aborted."""
     _register_groups()
-    _terminate_as_interrupt()
+    previous = _terminate_as_interrupt()
     as_json = "--json" in sys.argv
     ex = _click_exceptions()
     try:
@@ -151,6 +152,10 @@ def main() -> None:
     except (ex["abort"] + (EOFError,)):
         typer.echo("aborted", err=True)
         code = 1
+    finally:
+        if previous is not None:
+            import signal
+            signal.signal(signal.SIGTERM, previous)
     sys.exit(code)
 
 
