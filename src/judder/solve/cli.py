@@ -66,7 +66,14 @@ def simulate_file(path, out: str | Path | None = None, t_end: float | None = Non
     for name, v in (("--t-end", t_end), ("--step", step), ("--output-rate", output_rate)):
         if v is not None and not (np.isfinite(v) and v > 0):
             raise ModelError(f"{v:g}: must be a positive, finite number", field=name)
-    cm = _compiled(path, overrides)
+    from judder.mbs.compile import compile_model
+    from judder.model.load import load_model
+    from judder.solve.simulate import output_times
+    model = load_model(path, overrides)
+    sim = model.simulation   # the time range refused before compiling (minutes on a fresh cache)
+    output_times(0.0, sim.t_end if t_end is None else t_end, sim.step if step is None else step,
+                 sim.output_rate if output_rate is None else output_rate)
+    cm = compile_model(model, file=str(path))
     y0, st = _start_state(cm, statics, allow_unconverged)
     try:
         res = simulate(cm, t_end=t_end, step=step, output_rate=output_rate, method=method, y0=y0,
