@@ -57,3 +57,14 @@ class StudyError(JudderError):
 
     def to_dict(self) -> dict:
         return {"error": "StudyError", "reason": str(self)}
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) or SIGTERM, with where the job stopped ("t = 1.25 s of 3 s", "12 of 25 runs
+    stored"). A KeyboardInterrupt, so ``except Exception`` (a study's per-run error capture) lets it
+    through; the CLI prints it and exits with status 130."""
+
+    def __init__(self, where: str = "", code: int = 130):
+        self.where = where
+        self.code = code  # exit status: 128 + the signal (130 Ctrl-C, 143 SIGTERM)
+        super().__init__(where)

@@ -97,7 +97,8 @@ class Table:
 def _si_factor(unit: str, file: str, column: str, dimension: str | None = None) -> tuple[float, str]:
     """Factor to SI and the SI unit text for a unit string from a header; with ``dimension`` (what
     the reader expects in that column) by ``to_si``'s rule, so a rate counts as the model's do."""
-    from judder.units import SI_UNITS, rate_kind, to_si, ureg
+    from judder.units import SI_UNITS, check_unit_text, rate_kind, to_si, ureg
+    check_unit_text(unit, file=file, field=f"column {column!r} unit")
     try:
         q = ureg.Quantity(1.0, unit)
         base = q.to_base_units()
