@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from judder.analysis.bushing_rig import sine_test
 from judder.elements.bushing_nonlinear import NonlinearBushingSpec
 from judder.model.schema import Model
+from judder.rigs.bushing import sine_test
 
 BW = dict(k=4e5, alpha=0.25, beta=6e5, gamma=2e5, n=2.0)     # z_u = (1/8e5)^(1/2) = 1.12 mm
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from judder.analysis.bushing_rig import TABLE1_AMPLITUDES, TABLE1_FREQUENCIES, sine_test, table1_plan
 from judder.elements.bushing_nonlinear import NonlinearBushingSpec
 from judder.materials import hardness_stiffness_factor
+from judder.rigs.bushing import TABLE1_AMPLITUDES, TABLE1_FREQUENCIES, sine_test, table1_plan
 
 DYN = {"a0": "800 N/mm", "a1": "2.4 N*s/mm", "b0": 1.0, "b1": "1.5 ms"}   # 0.8 -> 1.6 kN/mm
 

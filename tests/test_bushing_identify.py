@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from judder.analysis.bushing_rig import sine_test, table1_plan, write_plan_csv
 from judder.elements.bushing_nonlinear import NonlinearBushingSpec
 from judder.elements.identify import (
     K_first_order,
@@ -17,6 +16,7 @@ from judder.elements.identify import (
     fit_dynamic_stiffness_csv,
     plot_fit,
 )
+from judder.rigs.bushing import sine_test, table1_plan, write_plan_csv
 
 TRUE_BW = dict(k=5e5, alpha=0.3, beta=6e5, gamma=2e5, n=2.0)          # z_u = 1.118 mm
 TRUE_K = dict(a0=1e6, a1=3000.0, b0=1.0, b1=0.002)

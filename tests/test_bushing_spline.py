@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from judder.analysis.bushing_rig import quasi_static_force
 from judder.elements.base import PackContext
 from judder.elements.bushing_nonlinear import NonlinearBushingSpec, pack
 from judder.elements.bushing_spline import spline_eval_many
 from judder.model.schema import Model
+from judder.rigs.bushing import quasi_static_force
 
 # a typical progressive bush curve (stiffening towards the bump stop), not symmetric
 X_MM = [-4.0, -3.0, -1.5, 0.0, 1.0, 2.5, 3.5, 4.0]

@@ -1,6 +1,6 @@
 """The default car's nonlinear bushes against the SYNTHETIC rig data they were identified from.
 
-Re-simulating the one-axis rig (judder.analysis.bushing_rig, the element's own kernel) with the car's
+Re-simulating the one-axis rig (judder.rigs.bushing, the element's own kernel) with the car's
 bushing specs must reproduce the shipped loops, static curves and Table 1 rows within the stated
 tolerances (docs/vehicle.md, "Bushings"); the former linear bushes must not. The property files
 must be what the identification gives for the shipped data, and the design variables must scale
@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from judder.analysis.bushing_rig import quasi_static_force, sine_test
 from judder.elements.bushing_nonlinear import NonlinearBushingSpec
 from judder.elements.identify import fit_bouc_wen_csv
 from judder.materials import hardness_stiffness_factor
 from judder.model.properties import read_table
+from judder.rigs.bushing import quasi_static_force, sine_test
 from judder.vehicle.car import default_car_path, load_car
 
 BUSH_DIR = default_car_path().parent / "bushings"

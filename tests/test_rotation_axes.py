@@ -15,9 +15,9 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
 from scipy.spatial.transform import Rotation
 
-from judder.analysis.bushing_rig import DIRS, sine_test
 from judder.elements.bushing import BushingSpec
 from judder.elements.bushing_nonlinear import NonlinearBushingSpec
+from judder.rigs.bushing import DIRS, sine_test
 
 AXES = ("x", "y", "z")
 X = 2e-3                 # amplitude: m or rad

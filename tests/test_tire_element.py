@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from judder.mbs.compile import compile_model
+from judder.rigs.tire_dynamic import HUB_MASS, rig_model
 from judder.solve.simulate import simulate
 from judder.solve.statics import equilibrium
 from judder.tire import data_dir, default_tire_path, load_tir
-from judder.tire.dynrig import HUB_MASS, rig_model
 from judder.tire.mf import evaluate
 
 TIR = default_tire_path()

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from judder import cli
+from judder.rigs.tire_dynamic import lag_time_constant, slip_step, vertical_sine
 from judder.tire import data_dir, default_tire_path, load_tir
-from judder.tire.dynrig import lag_time_constant, slip_step, vertical_sine
 from judder.tire.mf import relaxation_lengths
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from judder.vehicle import kinematics as K
+from judder.rigs import kinematics as K
 
 
 @pytest.fixture(scope="module")

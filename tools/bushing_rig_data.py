@@ -31,7 +31,7 @@ Tests per bush (all at the bush's nominal hardness, the car's ``reference_hardne
   of 256 samples, |K| and loss angle of the fundamental, energy per cycle (loop area).
 Noise: force samples + N(0, (0.3 % of reading + 1 N)^2), numpy default_rng(seed of the bush).
 
-Identification (``identify``; judder.elements.identify, judder.analysis.bushing_rig):
+Identification (``identify``; judder.elements.identify, judder.rigs.bushing):
 - G-bush (soft radial axis): Bouc-Wen by ``fit_bouc_wen_csv`` on the 1.0 mm loop (it spans the
   yield region, so both the reversal stiffness and the post-yield slope are in it; the 0.1 and 2.0 mm
   loops are checks). Then the rate-dependent rest: K(s) with a0 = 0 (the static stiffness belongs to
@@ -180,14 +180,14 @@ def _dynamic_rows(name):
 
 
 def _rigK(spec, amplitudes, freqs):
-    from judder.analysis.bushing_rig import sine_test
+    from judder.rigs.bushing import sine_test
     return np.array([sine_test(spec, "x", a, f).K for a, f in zip(amplitudes, freqs, strict=True)])
 
 
 def identify_gbush():
     from scipy.optimize import least_squares
 
-    from judder.analysis.bushing_rig import sine_test
+    from judder.rigs.bushing import sine_test
     from judder.elements.identify import K_first_order, fit_bouc_wen_csv, fit_dynamic_stiffness
     rep = fit_bouc_wen_csv(RIG / "gbush_loop_1.0mm.csv")
     bw = {k: float(rep.params[k]) for k in BW_KEYS}
@@ -227,7 +227,7 @@ def identify_curve_bush(name):
 
 def check(name, spec):
     """Re-simulate the rig with ``spec``: errors against the shipped loops and Table 1 rows."""
-    from judder.analysis.bushing_rig import sine_test
+    from judder.rigs.bushing import sine_test
     from judder.model.properties import read_table
     fr, am, Km = _dynamic_rows(name)
     K = _rigK(spec, am, fr)

@@ -404,7 +404,7 @@ def _start_time() -> float:
 def register(app: typer.Typer) -> None:
     import typer
 
-    from judder.cli import emit
+    from judder.console import emit
     bench = typer.Typer(help="Speed benchmarks (figures printed; nothing asserted).", no_args_is_help=True)
     app.add_typer(bench, name="bench")
 

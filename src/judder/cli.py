@@ -31,13 +31,7 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version_cal
     """judder: brake-judder and steering-vibration simulation."""
 
 
-def emit(obj, as_json: bool, text: str | None = None) -> None:
-    """Print ``obj`` as JSON (``--json``) or ``text`` for people."""
-    if as_json:
-        typer.echo(json.dumps(obj, indent=2, default=float))
-    else:
-        typer.echo(text if text is not None else json.dumps(obj, indent=2, default=float))
-
+from judder.console import emit  # noqa: E402,F401  (the groups import it from judder.console)
 
 # --- sub-command registration: one line per group -------------------------------------------------
 # (each module defines `register(app)` adding its commands)

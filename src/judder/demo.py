@@ -33,7 +33,7 @@ def run_demo(out: str | Path = "demo-output", progress: bool | None = None, mane
 def register(app) -> None:
     import typer
 
-    from judder.cli import emit
+    from judder.console import emit
 
     @app.command("demo")
     def demo_cmd(out: Path = typer.Option(Path("demo-output"), "--out", "-o", help="Output folder."),

@@ -119,7 +119,7 @@ def _float(text: str, field: str) -> float:
 
 
 def register(app: typer.Typer) -> None:
-    from judder.cli import emit
+    from judder.console import emit
 
     rsm_app = typer.Typer(no_args_is_help=True, help="Response surfaces fitted to tabulated data.")
     doe_app = typer.Typer(no_args_is_help=True, help="Experimental designs.")

@@ -9,7 +9,7 @@ import typer
 
 
 def register(app: typer.Typer) -> None:
-    from judder.cli import emit
+    from judder.console import emit
     from judder.model.overrides import parse_set
 
     @app.command("run")

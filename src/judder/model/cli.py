@@ -40,7 +40,7 @@ def _text(s: dict) -> str:
 
 
 def register(app: typer.Typer) -> None:
-    from judder.cli import emit
+    from judder.console import emit
 
     @app.command("validate")
     def validate_cmd(

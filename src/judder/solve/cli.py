@@ -186,7 +186,7 @@ def paths_file(path, input_: str, output: str, paths: list[str] | None = None, s
 
 
 def register(app: typer.Typer) -> None:
-    from judder.cli import emit
+    from judder.console import emit
     from judder.model.overrides import parse_set
 
     set_opt = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable).")

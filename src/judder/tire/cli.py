@@ -15,7 +15,7 @@ def curves_cmd(file: Path = typer.Argument(..., help=".tir property file"),
                out: Path = typer.Option(Path("."), "--out", help="directory for the PNG plots"),
                as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
     """Fx(kappa), Fy(alpha), Mz(alpha), combined Fx-Fy at several loads and cambers (PNGs)."""
-    from judder.cli import emit
+    from judder.console import emit
     from judder.tire.rig import tire_curves
     s = tire_curves(file, out_dir=out)
     lines = [f"{s['version']} {file} (Fz0 {s['fnomin']:.0f} N, R0 {s['r0']:.4f} m, vx {s['vx']:.1f} m/s)"]
@@ -39,7 +39,7 @@ def eval_cmd(file: Path = typer.Argument(..., help=".tir property file"),
                                             help="inflation pressure [Pa] (default INFLPRES)"),
              as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
     """Forces, moments and radii at one steady-state operating point (SI, ISO W axes)."""
-    from judder.cli import emit
+    from judder.console import emit
     from judder.tire.rig import tire_eval
     r = tire_eval(file, fz=fz, kappa=kappa, alpha=alpha, gamma=gamma, vx=vx, pressure=pressure)
     keys = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "Re", "loaded_radius")
@@ -58,9 +58,9 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file"),
             frequency: float = typer.Option(10.0, "--frequency", help="vertical-sine: frequency [Hz]"),
             as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
     """Dynamic rig: the tyre element on a flat track (multibody simulation), transient response."""
-    from judder.cli import emit
+    from judder.console import emit
     from judder.errors import ModelError
-    from judder.tire.dynrig import run
+    from judder.rigs.tire_dynamic import run
     if not file.is_file():
         raise ModelError("tyre property file not found", file=str(file))
     if test == "slip-step":

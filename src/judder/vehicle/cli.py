@@ -8,7 +8,7 @@ import typer
 
 
 def register(app: typer.Typer) -> None:
-    from judder.cli import emit
+    from judder.console import emit
     from judder.model.overrides import parse_set
 
     car = typer.Typer(no_args_is_help=True, help="The default car (compact_car): statics and kinematics rig.")
@@ -44,7 +44,7 @@ def register(app: typer.Typer) -> None:
                        figure: Path = typer.Option(None, "--figure", help="Write the plots (PNG)."),
                        set_: list[str] = set_opt, as_json: bool = typer.Option(False, "--json")):
         """Kinematics rig: camber, toe, KPI, caster, scrub, motion ratio, steering ratio."""
-        from judder.vehicle.kinematics import run
+        from judder.rigs.kinematics import run
         r = run(travel, steer, figure, parse_set(set_))
         s = r["summary"]
         emit(r, as_json, "\n".join(f"{k:28s} {v}" for k, v in s.items()))
