@@ -38,6 +38,33 @@ K_R, K_ROT, K_V, K_WG, K_WB = 0, 3, 12, 15, 18
 N_KIN = 21
 
 
+class Layout:
+    """Named fields of a family's float (or int) parameter row, in order: ``Layout(point_i=3, k=1)``
+    gives each field's offset as an attribute (``L.k == 3``) and the row's ``size``. A kernel reads
+    ``fp[e, O_K]`` with ``O_K = L.k`` a module constant (Numba folds it), ``pack`` builds the row
+    with ``L.row(point_i=..., k=...)``, which checks every field's length: no literal offsets."""
+
+    def __init__(self, **sizes: int):
+        self.sizes = dict(sizes)
+        o = 0
+        for name, n in sizes.items():
+            setattr(self, name, o)
+            o += n
+        self.size = o
+
+    def row(self, **values) -> list[float]:
+        if set(values) != set(self.sizes):
+            raise ValueError(f"layout fields {sorted(self.sizes)}, got {sorted(values)}")
+        out: list[float] = []
+        for name, n in self.sizes.items():
+            v = values[name]
+            v = list(np.ravel(v)) if np.ndim(v) else [v]
+            if len(v) != n:
+                raise ValueError(f"layout field {name!r} takes {n} values, got {len(v)}")
+            out += [float(x) for x in v]
+        return out
+
+
 @dataclass
 class Packed:
     """One element after packing: its family parameter rows and what it adds to the model."""

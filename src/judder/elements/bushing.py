@@ -16,7 +16,7 @@ from numba import njit
 from pydantic import field_validator
 
 from judder.elements._geom import add_force, add_torque
-from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Packed
+from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Layout, Packed
 from judder.mbs.rotations import jr_inv_mul3, rotvec3
 from judder.model.quantity import Damp3, Force3, RotDamp3, RotStiff3, Stiff3, Torque3
 from judder.model.schema import Orientation, PointRef, Strict
@@ -75,21 +75,24 @@ class BushingSpec(Strict):
         return K.astype(float), C.astype(float)
 
 
+# the head of every bushing-like family's row: the point on i and on j, the frame on i and on j
+FRAME = Layout(point_i=3, point_j=3, frame_i=9, frame_j=9)
+O_SI, O_SJ, O_AI, O_AJ = FRAME.point_i, FRAME.point_j, FRAME.frame_i, FRAME.frame_j
+TAIL = Layout(K=36, C=36, preload=6)        # after the frame: 6x6 stiffness and damping, preload
+O_K, O_C, O_PRE = FRAME.size + TAIL.K, FRAME.size + TAIL.C, FRAME.size + TAIL.preload
+
+
 def frame_fp(spec, ctx) -> list[float]:
-    """Points and frames on i and j (shared by bushing-like families): s_i, s_j, A_i, A_j = 24 floats."""
+    """Points and frames on i and j (shared by bushing-like families): the ``FRAME`` layout."""
     p = ctx.point(spec.position)
     A = spec.orientation.matrix() if spec.orientation is not None else np.eye(3)
-    out = []
-    out += list(ctx.local_point(spec.i, p))
-    out += list(ctx.local_point(spec.j, p))
-    out += list(ctx.local_frame(spec.i, A).ravel())
-    out += list(ctx.local_frame(spec.j, A).ravel())
-    return out
+    return FRAME.row(point_i=ctx.local_point(spec.i, p), point_j=ctx.local_point(spec.j, p),
+                     frame_i=ctx.local_frame(spec.i, A), frame_j=ctx.local_frame(spec.j, A))
 
 
 def pack(spec: BushingSpec, ctx) -> Packed:
     K, C = spec.matrices()
-    fp = frame_fp(spec, ctx) + list(K.ravel()) + list(C.ravel()) + [*spec.preload, *spec.preload_torque]
+    fp = frame_fp(spec, ctx) + TAIL.row(K=K, C=C, preload=[*spec.preload, *spec.preload_torque])
     # diagonal K and C (the usual case): the kernel skips the off-diagonal products, which add exact zeros
     diagonal = not (np.any(K - np.diag(np.diag(K))) or np.any(C - np.diag(np.diag(C))))
     return Packed(ip=[int(diagonal)], fp=fp, outputs=list(OUTPUTS), output_units=list(UNITS))
@@ -130,10 +133,10 @@ def deflection(kin, bi, bj, fp, e, w):
     ``fp`` (s_i, s_j, A_i, A_j first). Returns ``geo``: the frames Mi, Mj (ground, row-major) and the
     lever arms of the point p_j on j from the centre of mass of j and from that of i (p_j - r_i: the
     reaction on i acts at p_j), 24 scalars."""
-    i0, i1, i2, i3, i4, i5, i6, i7, i8 = frame(kin, bi, fp, e, 6)
-    j0, j1, j2, j3, j4, j5, j6, j7, j8 = frame(kin, bj, fp, e, 15)
-    ai0, ai1, ai2 = lever(kin, bi, fp[e, 0], fp[e, 1], fp[e, 2])
-    aj0, aj1, aj2 = lever(kin, bj, fp[e, 3], fp[e, 4], fp[e, 5])
+    i0, i1, i2, i3, i4, i5, i6, i7, i8 = frame(kin, bi, fp, e, O_AI)
+    j0, j1, j2, j3, j4, j5, j6, j7, j8 = frame(kin, bj, fp, e, O_AJ)
+    ai0, ai1, ai2 = lever(kin, bi, fp[e, O_SI], fp[e, O_SI + 1], fp[e, O_SI + 2])
+    aj0, aj1, aj2 = lever(kin, bj, fp[e, O_SJ], fp[e, O_SJ + 1], fp[e, O_SJ + 2])
     wi0, wi1, wi2 = kin[bi, 15], kin[bi, 16], kin[bi, 17]
     wj0, wj1, wj2 = kin[bj, 15], kin[bj, 16], kin[bj, 17]
     pj0, pj1, pj2 = kin[bj, 0] + aj0, kin[bj, 1] + aj1, kin[bj, 2] + aj2
@@ -198,12 +201,12 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         geo = deflection(kin, bi, bj, fp, e, w)
         if ip[e, N_COMMON] == 1:
             for r in range(6):
-                w[W_G + r] = -fp[e, 96 + r] + (fp[e, 24 + 7 * r] * w[W_X + r] + fp[e, 60 + 7 * r] * w[W_XD + r])
+                w[W_G + r] = -fp[e, O_PRE + r] + (fp[e, O_K + 7 * r] * w[W_X + r] + fp[e, O_C + 7 * r] * w[W_XD + r])
         else:
             for r in range(6):
-                s = -fp[e, 96 + r]
+                s = -fp[e, O_PRE + r]
                 for c in range(6):
-                    s += fp[e, 24 + 6 * r + c] * w[W_X + c] + fp[e, 60 + 6 * r + c] * w[W_XD + c]
+                    s += fp[e, O_K + 6 * r + c] * w[W_X + c] + fp[e, O_C + 6 * r + c] * w[W_XD + c]
                 w[W_G + r] = s
         apply_generalised(F, bi, bj, w, geo)
         o = ip[e, IP_OUT]
@@ -213,4 +216,4 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="bushing", tags=("bushing",), schema=BushingSpec, kernel=kernel, pack=pack,
-                n_ip=1, n_fp=102, doc=__doc__)
+                n_ip=1, n_fp=FRAME.size + TAIL.size, doc=__doc__)

@@ -23,10 +23,14 @@ from numba import njit
 from pydantic import model_validator
 
 from judder.elements._geom import add_force, line
-from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
+from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Layout, Packed
 from judder.errors import ModelError
 from judder.model.quantity import Damping, Number, Stiffness
 from judder.model.schema import PointRef, Strict
+
+# the float row: end points on i and j, the branch scales, the top mount in series
+FP = Layout(point_i=3, point_j=3, ext_scale=1, comp_scale=1, mount_k=1, mount_c=1)
+O_PI, O_PJ, O_EXT, O_COMP, O_MK, O_MC = FP.point_i, FP.point_j, FP.ext_scale, FP.comp_scale, FP.mount_k, FP.mount_c
 
 
 class Branch(Strict):
@@ -100,8 +104,9 @@ def pack(spec: DamperSpec, ctx) -> Packed:
         raise ModelError("an elastic mount without mount_damping needs a strictly increasing damper curve",
                          field=f"elements.{ctx.element_name}")
     ip = [0, len(v), 1 if spec.interpolation == "pchip" else 0, 1 if mounted else 0]
-    fp = (list(ctx.local_point(spec.i, pi)) + list(ctx.local_point(spec.j, pj))
-          + [spec.extension_scale, spec.compression_scale, spec.mount_stiffness or 0.0, spec.mount_damping])
+    fp = FP.row(point_i=ctx.local_point(spec.i, pi), point_j=ctx.local_point(spec.j, pj),
+                ext_scale=spec.extension_scale, comp_scale=spec.compression_scale,
+                mount_k=spec.mount_stiffness or 0.0, mount_c=spec.mount_damping)
     return Packed(ip=ip, fp=fp, tab=list(v) + list(f) + list(d), tab_slots=[0],
                   n_states=1 if mounted else 0, state_names=["mount_deflection"] if mounted else [],
                   outputs=["length", "velocity", "damper_velocity", "force", "mount_deflection"],
@@ -196,14 +201,14 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         bj = ip[e, IP_BJ]
         f = fp[e]
         o, n, pc, mounted = ip[e, N_COMMON], ip[e, N_COMMON + 1], ip[e, N_COMMON + 2], ip[e, N_COMMON + 3]
-        n0, n1, n2, L, Ld = line(kin, bi, bj, f[0:3], f[3:6], w, ai, aj)
-        se, sc = fp[e, 6], fp[e, 7]
+        n0, n1, n2, L, Ld = line(kin, bi, bj, f[O_PI:O_PI + 3], f[O_PJ:O_PJ + 3], w, ai, aj)
+        se, sc = fp[e, O_EXT], fp[e, O_COMP]
         s = 0.0
         vd = Ld
         if mounted == 1:
             k = ip[e, IP_STATE]
             s = y[k]
-            vd = series_velocity(tab, o, n, pc, se, sc, fp[e, 8], fp[e, 9], s, Ld)
+            vd = series_velocity(tab, o, n, pc, se, sc, fp[e, O_MK], fp[e, O_MC], s, Ld)
             ydot[k] = Ld - vd
         ft, _ = curve_eval(tab, o, n, pc, se, sc, vd)   # tension positive
         add_force(F, bj, -ft * n0, -ft * n1, -ft * n2, aj[0], aj[1], aj[2])
@@ -217,4 +222,4 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="damper", tags=("damper",), schema=DamperSpec, kernel=kernel, pack=pack,
-                n_ip=4, n_fp=10, doc=__doc__)
+                n_ip=4, n_fp=FP.size, doc=__doc__)

@@ -16,10 +16,15 @@ import numpy as np
 from numba import njit
 
 from judder.elements._geom import add_force, add_torque
-from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Packed
-from judder.elements.bushing import frame, frame_fp, lever
+from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Layout, Packed
+from judder.elements.bushing import FRAME, O_AI, O_AJ, O_SI, O_SJ, frame, frame_fp, lever
 from judder.model.quantity import Damping, RotDamping, RotStiffness, Stiffness
 from judder.model.schema import Orientation, PointRef, Strict
+
+# after the frame: translational stiffness and damping per axis, the rotational pair
+TAIL = Layout(k=3, c=3, k_rot=1, c_rot=1)
+O_KT, O_CT, O_KR, O_CR = (FRAME.size + TAIL.k, FRAME.size + TAIL.c, FRAME.size + TAIL.k_rot,
+                          FRAME.size + TAIL.c_rot)
 
 # kind -> (translations constrained in the frame of i, pairs (axis of i, axis of j) kept perpendicular)
 KINDS: dict[str, tuple[tuple[int, int, int], tuple[tuple[int, int], ...]]] = {
@@ -60,8 +65,8 @@ def pack(spec: JointSpec, ctx) -> Packed:
     for a, b in pairs:
         ip += [a, b]
     ip += [0] * (1 + 6 - len(ip))
-    fp = frame_fp(spec, ctx) + [spec.stiffness * t for t in trans] + [spec.damping * t for t in trans]
-    fp += [spec.rot_stiffness, spec.rot_damping]
+    fp = frame_fp(spec, ctx) + TAIL.row(k=[spec.stiffness * t for t in trans], c=[spec.damping * t for t in trans],
+                                        k_rot=spec.rot_stiffness, c_rot=spec.rot_damping)
     return Packed(ip=ip, fp=fp, outputs=list(OUTPUTS), output_units=list(UNITS))
 
 
@@ -74,10 +79,10 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]
-        ai0, ai1, ai2 = lever(kin, bi, fp[e, 0], fp[e, 1], fp[e, 2])
-        aj0, aj1, aj2 = lever(kin, bj, fp[e, 3], fp[e, 4], fp[e, 5])
-        mi = frame(kin, bi, fp, e, 6)
-        mj = frame(kin, bj, fp, e, 15)
+        ai0, ai1, ai2 = lever(kin, bi, fp[e, O_SI], fp[e, O_SI + 1], fp[e, O_SI + 2])
+        aj0, aj1, aj2 = lever(kin, bj, fp[e, O_SJ], fp[e, O_SJ + 1], fp[e, O_SJ + 2])
+        mi = frame(kin, bi, fp, e, O_AI)
+        mj = frame(kin, bj, fp, e, O_AJ)
         for k in range(9):
             Mi[k] = mi[k]
             Mj[k] = mj[k]
@@ -95,15 +100,15 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         for k in range(3):  # translational part: g_k = k_k dx_k + c_k dx_k'
             xk = Mi[k] * d0 + Mi[3 + k] * d1 + Mi[6 + k] * d2
             xdk = Mi[k] * e0 + Mi[3 + k] * e1 + Mi[6 + k] * e2
-            gk = fp[e, 24 + k] * xk + fp[e, 27 + k] * xdk
+            gk = fp[e, O_KT + k] * xk + fp[e, O_CT + k] * xdk
             eout[o + k] = -gk
             f0 += Mi[3 * 0 + k] * gk
             f1 += Mi[3 * 1 + k] * gk
             f2 += Mi[3 * 2 + k] * gk
         add_force(F, bj, -f0, -f1, -f2, aj0, aj1, aj2)
         add_force(F, bi, f0, f1, f2, pj0 - kin[bi, 0], pj1 - kin[bi, 1], pj2 - kin[bi, 2])
-        kr = fp[e, 30]
-        cr = fp[e, 31]
+        kr = fp[e, O_KR]
+        cr = fp[e, O_CR]
         npair = ip[e, N_COMMON]
         dw0 = wj0 - wi0
         dw1 = wj1 - wi1
@@ -128,4 +133,4 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="joint", tags=("joint",), schema=JointSpec, kernel=kernel, pack=pack,
-                n_ip=7, n_fp=32, doc=__doc__)
+                n_ip=7, n_fp=FRAME.size + TAIL.size, doc=__doc__)
