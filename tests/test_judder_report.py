@@ -15,7 +15,7 @@ def _synthetic_run():
     t = np.arange(0, T, 1 / fs)
     v = v0 - a * t
     theta = (v0 * t - 0.5 * a * t ** 2) / r
-    ps = PathSensors()
+    ps = PathSensors.default_car()
     ch = {ps.speed: v, ps.wheel_angle: theta, ps.brake_torque: 300 + 30 * np.sin(theta)}
     amps = {"tie rod (outer end), lateral": 2.0, "rack housing, lateral": 0.5,
             "steering wheel rim (12 o'clock), tangential": 3.0, "knuckle, fore-aft": 1.0}

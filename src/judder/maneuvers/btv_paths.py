@@ -31,12 +31,13 @@ class _Hold:
         return {self.name: self.value}
 
 
-def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_rim.acc_lat",
+def btv_paths(speed_kmh: float = 100.0, output: str = "steering.wheel_rim.acc_lat",
               freqs_hz=None, paths: list[str] | None = None, overrides: dict | None = None,
               instants: int = 1, maneuver=None, model=None):
     """``(PathAnalysis, info)`` about the judder run's state at ``speed_kmh``.
 
-    ``maneuver``: the judder braking maneuver (default: the shipped one), run on ``model`` (a model
+    ``output``: a channel, or ``ROLE.SENSOR.QUANTITY`` (default: the steering-wheel rim's lateral
+    acceleration). ``maneuver``: the judder braking maneuver (default: the shipped one), run on ``model`` (a model
     file or Model; default: the shipped car) with ``overrides`` down to ``speed_kmh``. The front brakes
     are the brakes of the front corners (by role). ``instants`` > 1 also linearises at that many
     states spread over the next wheel turn (the run continued with its brake demand held) and gives
@@ -56,6 +57,8 @@ def btv_paths(speed_kmh: float = 100.0, output: str = "steering.steering_wheel_r
     m = type(m0)(m0.settings.model_copy(update={"speed_end": speed_kmh / 3.6}), m0.response_specs, m0.name, m0.file)
     run = run_maneuver(m, model, overrides=overrides, progress=False)
     res, cm, view = run.result, run.cm, run.view
+    if output not in cm.channel_names:
+        output = view.channel(output)
     y, t = np.asarray(res.metadata["final_state"]), float(res.t[-1])
     # the same car with the brakes' capacities frozen at that state and one antiphase input
     d = cm.model.model_dump(mode="python")

@@ -55,7 +55,8 @@ def register(app: typer.Typer) -> None:
 
     @app.command("sweep")
     def sweep_cmd(model: Path = typer.Argument(..., help="Model file (YAML)."),
-                  input_: str = typer.Option(..., "--input", help="Model input to sweep (e.g. front_left.road)."),
+                  input_: str = typer.Option(..., "--input", help="Model input to sweep (front_left.road; "
+                                           "by role: front-left.road)."),
                   amplitude: str = typer.Option(..., "--amplitude", help="Amplitude with units, e.g. '1 mm'."),
                   output: list[str] = typer.Option(..., "--output", help="Sensor channel (repeatable)."),
                   f0: float = typer.Option(1.0, "--f0", help="Start frequency [Hz]."),
@@ -96,8 +97,8 @@ def register(app: typer.Typer) -> None:
 
     @app.command("btv-paths")
     def btv_paths_cmd(speed: float = typer.Option(100.0, "--speed", help="Speed in the judder run [km/h]."),
-                      output: str = typer.Option("steering.steering_wheel_rim.acc_lat", "--output",
-                                                 help="Target sensor channel."),
+                      output: str = typer.Option("steering.wheel_rim.acc_lat", "--output",
+                                                 help="Target: a channel or ROLE.SENSOR.QUANTITY."),
                       f_min: float = typer.Option(2.0, "--f-min"), f_max: float = typer.Option(50.0, "--f-max"),
                       n: int = typer.Option(193, "--n"),
                       instants: int = typer.Option(1, "--instants", help="Also linearise at this many states "

@@ -6,7 +6,7 @@ peaks, waterfall against vehicle speed with the wheel-order lines, order cuts, m
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -18,21 +18,22 @@ KMH = 3.6
 
 @dataclass
 class PathSensors:
-    """Channels of the judder path (paper J's measurement points); the defaults are the default car's,
-    ``PathSensors.of(view)`` finds them by role in any model that declares them."""
-    sensors: dict = field(default_factory=lambda: {
-        "tie rod (outer end), lateral": "front_left.tie_rod_outer.acc_lat",
-        "rack housing, lateral": "steering.rack_housing.acc_lat",
-        "steering wheel rim (12 o'clock), tangential": "steering.steering_wheel_rim.acc_lat",
-        "knuckle, fore-aft": "front_left.knuckle_centre.acc_fore_aft",
-    })
-    speed: str = "body.vel_x"
-    acceleration: str = "body.acc_x"          # the vehicle's deceleration is its negative
-    wheel_angle: str = "front_left.brake.theta"
-    brake_torque: str = "front_left.brake.torque"
-    steering_angle: str = "steering.hands.angle"
-    steering_torque: str = "steering.hands.torque"
+    """Channels of the judder path (paper J's measurement points), found by role in any model that
+    declares them (``PathSensors.of(view)``); ``default_car()`` for the shipped car."""
+    sensors: dict
+    speed: str
+    acceleration: str                  # the vehicle's deceleration is its negative
+    wheel_angle: str
+    brake_torque: str
+    steering_angle: str
+    steering_torque: str
     target: str = "steering wheel rim (12 o'clock), tangential"
+
+    @classmethod
+    def default_car(cls) -> PathSensors:
+        from judder.vehicle.car import load_car
+        from judder.vehicle.view import VehicleView
+        return cls.of(VehicleView(load_car()))
 
     @classmethod
     def of(cls, view) -> PathSensors:
@@ -60,7 +61,7 @@ def analyse(res, ps: PathSensors | None = None) -> dict:
     order-1 and order-2 amplitudes at their maxima."""
     from judder.analysis.orders import order_cuts_of
     from judder.analysis.signals import rms_in_bins_of, rms_of
-    ps = ps or PathSensors()
+    ps = ps or PathSensors.default_car()
     speed_kmh = res[ps.speed] * KMH
     out = {"speed_kmh": {"start": float(speed_kmh[0]), "end": float(speed_kmh[-1])},
            "mean_deceleration_g": float((res[ps.speed][0] - res[ps.speed][-1]) / (res.t[-1] - res.t[0]) / 9.80665),
@@ -92,7 +93,7 @@ def figures(res, out: Path, ps: PathSensors | None = None) -> dict:
     from judder.analysis.orders import order_cuts_of, waterfall_of
     from judder.analysis.signals import amplitude_spectrum_of
     from judder.report import figures as fg
-    ps = ps or PathSensors()
+    ps = ps or PathSensors.default_car()
     chans = [c for c in ps.sensors.values() if c in res.channels]
     figs = {}
     th = [c for c in (ps.speed, ps.acceleration, ps.brake_torque, *chans) if c in res.channels]
@@ -121,7 +122,7 @@ def write(res, out: str | Path, extra: dict | None = None, ps: PathSensors | Non
     from judder.report.html import figure, table, write_report
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ps = ps or PathSensors()
+    ps = ps or PathSensors.default_car()
     res.save(out / "result.parquet")
     summary = {"analysis": analyse(res, ps), "simulation": {
         "t_end": float(res.t[-1]), "wall_time_s": res.metadata.get("wall_time_s"),
