@@ -50,6 +50,7 @@ _GROUPS = [
     "judder.demo",
     "judder.vehicle.cli",
     "judder.maneuvers.cli",
+    "judder.measurement.cli",
 ]
 
 

@@ -1,0 +1,148 @@
+"""``judder compare SIM MEASURED``: a measured run against a simulated one (judder.measurement)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from judder.errors import ModelError
+
+
+def read_result(path: Path, field: str = "SIM"):
+    """A judder Result from any of its formats, by suffix."""
+    from judder.results import Result
+    Result.check_format(path, field=field)
+    if not path.is_file():
+        raise ModelError("file not found (or not a file)", file=str(path), field=field)
+    reader = {".parquet": Result.load, ".csv": Result.from_csv, ".mat": Result.from_mat,
+              ".mf4": Result.from_mdf, ".mdf": Result.from_mdf}[path.suffix.lower()]
+    try:
+        return reader(path)
+    except Exception as exc:
+        raise ModelError(f"cannot read as a judder result: {type(exc).__name__}: {exc}".splitlines()[0],
+                         file=str(path), field=field) from None
+
+
+def parse_band(text: str | None):
+    if text is None:
+        return None
+    try:
+        f0, f1 = (float(x) for x in text.split(","))
+    except ValueError:
+        raise ModelError(f"expected F0,F1 in Hz (e.g. 5,60), got {text!r}", field="--band") from None
+    if not 0 <= f0 < f1:
+        raise ModelError(f"band edges must increase from 0 or above, got {text!r}", field="--band")
+    return f0, f1
+
+
+def parse_pairs(items: list[str] | None) -> dict[str, str]:
+    out = {}
+    for it in items or []:
+        sim, sep, meas = it.partition("=")
+        if not sep or not sim.strip() or not meas.strip():
+            raise ModelError(f"expected SIM=MEASURED, got {it!r}", field="--channel")
+        out[sim.strip()] = meas.strip()
+    return out
+
+
+def plan(cm, pairs: dict[str, str], sim) -> tuple:
+    """The map with the ``--channel`` pairs folded in, the judder names to compare and, per name, the
+    measured channel it comes from."""
+    from judder.measurement.channel_map import ChannelMap, MappedChannel
+    from judder.model.errors import did_you_mean
+    cm = cm.model_copy() if cm is not None else ChannelMap()
+    chans = dict(cm.channels)
+    explicit = []
+    for sim_name, meas in pairs.items():
+        if meas in chans:                                 # a measured channel of the map
+            chans[meas] = MappedChannel(judder=sim_name, sign=chans[meas].sign, unit=chans[meas].unit)
+        elif (key := next((k for k, c in chans.items() if c.judder == meas), None)) is not None:
+            chans[key] = MappedChannel(judder=sim_name, sign=chans[key].sign, unit=chans[key].unit)
+        elif any(meas in t.judder for t in cm.triaxial.values()):
+            if sim_name != meas:
+                raise ModelError(f"{meas!r} comes from a triaxial sensor: compare it under its own name",
+                                 field="--channel")
+        else:                                             # a channel of the file, with the file's unit
+            chans[meas] = MappedChannel(judder=sim_name)
+        explicit.append(sim_name)
+    cm.channels = chans
+    refs = {cm.speed, cm.wheel_angle}
+    names = [n for n in cm.judder_names() if n not in refs or n in explicit]
+    for n in cm.judder_names():
+        if n not in sim.channels:
+            key = cm.measured_name(n)
+            path = ("channels", key, "judder") if key else ("triaxial",)
+            raise cm.error(f"the simulated run has no channel {n!r}" + did_you_mean(n, sim.channels), *path) \
+                if cm.file else ModelError(f"the simulated run has no channel {n!r}" + did_you_mean(n, sim.channels),
+                                           field="--channel")
+    measured = {c.judder: k for k, c in cm.channels.items()}
+    for sname, t in cm.triaxial.items():
+        measured.update({j: f"{sname}: {', '.join(t.channels)}" for j in t.judder if j})
+    return cm, names, measured
+
+
+def register(app: typer.Typer) -> None:
+    from judder.cli import emit
+
+    @app.command("compare")
+    def compare_cmd(sim: Path = typer.Argument(..., help="Simulated run (judder result: .parquet, .csv, .mat, .mf4)."),
+                    measured: Path = typer.Argument(..., help="Measured run (.mf4, .csv, .mat)."),
+                    map_: Path = typer.Option(None, "--map", help="Channel map (YAML)."),
+                    channel: list[str] = typer.Option(None, "--channel", help="SIM=MEASURED pair (repeatable)."),
+                    align_: str = typer.Option(None, "--align", help="speed | trigger | xcorr | none "
+                                               "(default: the map's align.method, else none)."),
+                    align_channel: str = typer.Option(None, "--align-channel", help="xcorr: the channel "
+                                                      "(default: the map's align.channel)."),
+                    band: str = typer.Option(None, "--band", help="F0,F1 in Hz for the scores "
+                                             "(default 1 Hz to 0.4 x the sample rate)."),
+                    df: float = typer.Option(1.0, "--df", help="PSD resolution [Hz]."),
+                    report: Path = typer.Option(None, "--report", help="Write report.html, scores.json "
+                                                "and figures into this folder."),
+                    as_json: bool = typer.Option(False, "--json")):
+        """Line a measured run up with a simulated one and score each channel pair."""
+        from judder.measurement.align import METHODS, align
+        from judder.measurement.channel_map import load_channel_map
+        from judder.measurement.compare import compare
+        from judder.measurement.load import load_measurement
+        from judder.measurement.report import summary_of, write_report
+        # every argument is checked before any work
+        if report is not None and report.exists() and not report.is_dir():
+            raise ModelError("the report goes into a folder, and this is a file", file=str(report), field="--report")
+        if not measured.is_file():
+            raise ModelError("measured file not found (or not a file)", file=str(measured), field="MEASURED")
+        fband, pairs = parse_band(band), parse_pairs(channel)
+        if align_ is not None and align_ not in METHODS:
+            raise ModelError(f"unknown alignment {align_!r}; one of {', '.join(METHODS)}", field="--align")
+        cm = load_channel_map(map_) if map_ is not None else None
+        if cm is None and not pairs:
+            raise ModelError("nothing to compare: give a channel map (--map) or --channel SIM=MEASURED",
+                             field="--channel")
+        simr = read_result(sim)
+        cm, names, measured_names = plan(cm, pairs, simr)
+        if not names:
+            raise ModelError("no channel pairs to compare (only the speed and wheel-angle references)",
+                             file=cm.file, field="channels")
+        meas = load_measurement(measured, cm)
+        method = align_ or cm.align.method
+        al = align(simr, meas, method, speed=cm.speed, channel=align_channel or cm.align.channel or names[0],
+                   trigger=cm.align.trigger, max_shift=cm.align.max_shift, band=fband)
+        cmp = compare(simr, meas, names, al, band=fband, df=df, speed=cm.speed, wheel_angle=cm.wheel_angle,
+                      measured_names=measured_names)
+        s = summary_of(cmp, sim, measured, meas)
+        if report is not None:
+            note = ("SYNTHETIC measurement: made from a judder run with known errors "
+                    "(tools/make_synthetic_measurement.py), not a test of a car.") if s["synthetic"] else None
+            s["report"] = str(write_report(cmp, report, s, note=note))
+        lines = [f"{'SYNTHETIC ' if s['synthetic'] else ''}measurement {measured.name} against {sim.name}: "
+                 f"alignment {al.method}, shift {al.shift:+.4f} s; band {cmp.band[0]:g}-{cmp.band[1]:g} Hz",
+                 f"  {'channel':40s} {'level':>7s} {'[dB]':>6s} {'peak [Hz]':>9s} {'error':>7s} {'coh':>5s} {'ord1 r':>6s}"]
+        for p in cmp.pairs:
+            sc = p.scores
+            r1 = sc.get("order_cut_correlation", {}).get("1")
+            lines.append(f"  {p.sim:40s} {sc['level_ratio']:7.3f} {sc['level_db']:+6.2f} {sc['peak_frequency_sim']:9.2f} "
+                         f"{sc['peak_frequency_error']:+7.2f} {sc['coherence']:5.2f} "
+                         + (f"{r1:6.2f}" if r1 is not None else "     -"))
+        if s.get("report"):
+            lines.append(f"report: {s['report']}")
+        emit(s, as_json, "\n".join(lines))
