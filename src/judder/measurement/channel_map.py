@@ -131,7 +131,8 @@ class ChannelMap(Strict):
         seen: dict[str, str] = {}
         for name, c in self.channels.items():
             if c.judder in seen:
-                raise ValueError(f"channels.{name}: judder channel {c.judder!r} is already mapped from {seen[c.judder]!r}")
+                raise ValueError(f"channels.{name}: judder channel {c.judder!r} is already mapped from "
+                                 f"{seen[c.judder]!r}")
             seen[c.judder] = name
         for sname, tri in self.triaxial.items():
             for meas, j in zip(tri.channels, tri.judder, strict=True):

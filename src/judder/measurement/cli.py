@@ -136,11 +136,13 @@ def register(app: typer.Typer) -> None:
             s["report"] = str(write_report(cmp, report, s, note=note))
         lines = [f"{'SYNTHETIC ' if s['synthetic'] else ''}measurement {measured.name} against {sim.name}: "
                  f"alignment {al.method}, shift {al.shift:+.4f} s; band {cmp.band[0]:g}-{cmp.band[1]:g} Hz",
-                 f"  {'channel':40s} {'level':>7s} {'[dB]':>6s} {'peak [Hz]':>9s} {'error':>7s} {'coh':>5s} {'ord1 r':>6s}"]
+                 f"  {'channel':40s} {'level':>7s} {'[dB]':>6s} {'peak [Hz]':>9s} {'error':>7s} {'coh':>5s} "
+                 f"{'ord1 r':>6s}"]
         for p in cmp.pairs:
             sc = p.scores
             r1 = sc.get("order_cut_correlation", {}).get("1")
-            lines.append(f"  {p.sim:40s} {sc['level_ratio']:7.3f} {sc['level_db']:+6.2f} {sc['peak_frequency_sim']:9.2f} "
+            lines.append(f"  {p.sim:40s} {sc['level_ratio']:7.3f} {sc['level_db']:+6.2f} "
+                         f"{sc['peak_frequency_sim']:9.2f} "
                          f"{sc['peak_frequency_error']:+7.2f} {sc['coherence']:5.2f} "
                          + (f"{r1:6.2f}" if r1 is not None else "     -"))
         if s.get("report"):

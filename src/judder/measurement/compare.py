@@ -9,8 +9,9 @@ grid: resampled to its rate (anti-alias filtered when going down), shifted by th
   ``analysis.signals.band_rms``), ``level_db = 20 log10(level_ratio)``.
 - ``peak_frequency_error`` (Hz): the frequency of the largest peak of the measured PSD in the band
   minus that of the simulated one (frequencies refined by the power centroid, ``analysis.signals.peaks``).
-- ``coherence``: the mean magnitude-squared coherence (``scipy.signal.coherence``) over the band,
-  and per octave band in ``coherence_bands``.
+- ``coherence``: the magnitude-squared coherence (``scipy.signal.coherence``, the PSDs' segments)
+  averaged over the band weighted by ``sqrt(P_sim P_measured)`` (so that the bins where the runs
+  have power count, not the empty ones between tones), and per octave band in ``coherence_bands``.
 - ``order_cut_correlation``: when a wheel-angle channel is in both runs, the correlation coefficient
   of the order-1 and order-2 amplitudes (``analysis.orders.order_cuts``) against speed.
 - ``rms_by_speed``: RMS per speed bin (when the speed is in both runs).
@@ -160,17 +161,23 @@ def compare_pair(a: Aligned, name: str, band, df: float, speed: str | None, whee
     fp_s, fp_m = largest_peak(ps.f, ps.P, band), largest_peak(pm.f, pm.P, band)
     fc, C = sig.coherence(xs, xm, fs, window="hann", nperseg=ps.nperseg, noverlap=ps.nperseg // 2)
     inb = (fc >= band[0]) & (fc <= band[1])
+    # weighted by where both runs have power: a plain mean over a band of tonal content would count
+    # the empty bins between the tones, whose coherence is that of noise
+    w = np.sqrt(ps.P * pm.P) if ps.P.size == C.size else np.ones_like(C)
+
+    def wmean(m):
+        return float(np.sum(C[m] * w[m]) / np.sum(w[m])) if m.any() and np.sum(w[m]) > 0 else float("nan")
     cbands = []
     for lo, hi in octave_bands(band):
         m = (fc >= lo) & (fc < hi)
         if m.any():
-            cbands.append({"f0": lo, "f1": hi, "coherence": float(C[m].mean())})
+            cbands.append({"f0": lo, "f1": hi, "coherence": wmean(m)})
     scores = {"measured": measured or name, "unit": a.units[name], "time_shift": shift, "level_ratio": ratio,
               "level_db": float(20 * np.log10(ratio)) if ratio > 0 else float("nan"),
               "rms_sim": rs, "rms_measured": rm,
               "peak_frequency_sim": fp_s, "peak_frequency_measured": fp_m, "peak_frequency_error": fp_m - fp_s,
               "resolution_hz": float(ps.f[1] - ps.f[0]),
-              "coherence": float(C[inb].mean()) if inb.any() else float("nan"), "coherence_bands": cbands}
+              "coherence": wmean(inb), "coherence_bands": cbands}
     cuts = bins = None
     if wheel_angle and wheel_angle in a.sim and name not in (wheel_angle, speed):
         ref_s = a.sim.get(speed) if speed else None
