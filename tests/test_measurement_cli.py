@@ -77,6 +77,7 @@ BAD_MAP = ("channels:\n  VehSpd: {judder: body.vel_x, unit: km/h}\n"
     (["--map", str(MAP), "--align", "phase"], ["--align", "unknown alignment"]),
     (["--map", str(MAP), "--channel", "steering.no_such.acc=RackAccY"], ["no channel 'steering.no_such.acc'"]),
     (["--map", str(MAP), "--report", "FILE"], ["--report", "folder"]),
+    (["--map", str(MAP), "--channel", "body.vel_x=RackAccY"], ["--channel", "already mapped from 'VehSpd'"]),
 ])
 def test_bad_input_is_refused_in_one_line_with_exit_2(monkeypatch, capsys, tmp_path, args, words):
     (tmp_path / "bad.yaml").write_text(BAD_MAP)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
+from pydantic import ValidationError
 
 from judder.errors import ModelError
 
@@ -66,7 +67,11 @@ def plan(cm, pairs: dict[str, str], sim) -> tuple:
         else:                                             # a channel of the file, with the file's unit
             chans[meas] = MappedChannel(judder=sim_name)
         explicit.append(sim_name)
-    cm.channels = chans
+    try:
+        cm.channels = chans
+    except ValidationError as exc:   # e.g. a pair naming a judder channel the map already fills
+        from judder.model.errors import _clean
+        raise ModelError(_clean(exc.errors(include_url=False)[0]["msg"]), field="--channel") from None
     refs = {cm.speed, cm.wheel_angle}
     names = [n for n in cm.judder_names() if n not in refs or n in explicit]
     for n in cm.judder_names():

@@ -357,6 +357,7 @@ def load_measurement(path: str | Path, channel_map: ChannelMap | str | Path | No
         "source": str(Path(file).resolve()), "sha256": file_sha256(file), "format": raw.format,
         "map": cm.describe() if cm else None, "rate_hz": fs, "applied": applied,
         "source_metadata": raw.metadata})
-    if "synthetic" in json.dumps(raw.metadata).lower():
+    label = raw.metadata.get("label", "")
+    if raw.metadata.get("SYNTHETIC") is True or (isinstance(label, str) and "SYNTHETIC" in label):
         md["measurement"]["synthetic"] = True
     return Result(grid, channels, units, md)
