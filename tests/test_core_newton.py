@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from judder.mbs.arrays import JacobianGroups, ModelArrays
 from judder.mbs.codegen import compiled_module
 from judder.mbs.compile import StateBlock
 from judder.solve.simulate import newton_workspace
@@ -20,9 +21,9 @@ class _CM:
         self.nb = nb
         self.elements = elements
         self.pattern = J != 0.0
-        self.M = (nb, bp)
+        self.M = ModelArrays(nb, bp, *([None] * 8))
         self.n = J.shape[0]
-        self.JG = (None, None, None, np.zeros(1, dtype=np.int64))    # coloured Jacobian: no groups
+        self.JG = JacobianGroups(None, None, None, np.zeros(1, dtype=np.int64), None, None, None)  # no groups
         self.state_blocks = [StateBlock(e.states, tuple(e.bodies)) for e in elements]
 
 
