@@ -2,25 +2,14 @@
 
 from __future__ import annotations
 
-import difflib
 import re
-from typing import Any, Iterable
+from typing import Any
 
 from pydantic import ValidationError
 
 from judder.errors import ModelError
+from judder.model.suggest import did_you_mean  # noqa: F401  (imported from here by many modules)
 from judder.model.yamlio import Loc, SourceMap, dotted
-
-
-def did_you_mean(word: str, candidates: Iterable[str]) -> str:
-    """`` (did you mean 'x'?)`` or ``" (one of: a, b, c)"`` or ``""``."""
-    cands = sorted({str(c) for c in candidates})
-    close = difflib.get_close_matches(str(word), cands, n=3, cutoff=0.6)
-    if close:
-        return " (did you mean " + " or ".join(repr(c) for c in close) + "?)"
-    if 0 < len(cands) <= 12:
-        return " (one of: " + ", ".join(cands) + ")"
-    return ""
 
 
 def real_path(doc: Any, loc: tuple) -> Loc:

@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 
 from judder.errors import ModelError
-from judder.model.errors import did_you_mean
+from judder.model.suggest import did_you_mean
 from judder.model.yamlio import Loc, SourceMap
 
 PRE_SECTIONS = ("parameters", "subsystems")
