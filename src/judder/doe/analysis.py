@@ -30,6 +30,8 @@ def analyse(study, store, design, evaluator, *, workers: int, scheduler: str | N
     result: dict = {
         "study": spec.name,
         "evaluator": spec.evaluator,
+        "maneuver": spec.maneuver,
+        "maneuver_settings": dict(spec.maneuver_settings),
         "design": design.to_dict() | {"coded": None},
         "design_note": design.note,
         "n_runs": design.n_runs,

@@ -40,6 +40,15 @@ def _table(header, rows, left=1) -> str:
     return f"<table><tr>{h}</tr>{''.join(body)}</table>"
 
 
+def _runs_what(spec) -> str:
+    """What a run of the study is: a maneuver (with its settings and model) or a Python evaluator."""
+    if spec.maneuver is not None:
+        extra = ", ".join(f"{k} {v}" for k, v in spec.maneuver_settings.items())
+        return (f"Maneuver <code>{html.escape(spec.maneuver)}</code>" + (f" ({html.escape(extra)})" if extra else "")
+                + f" on <code>{html.escape(spec.model or 'the default car')}</code>")
+    return f"Evaluator <code>{html.escape(spec.evaluator)}</code>"
+
+
 def build_html(study, result: dict) -> str:
     names = [f.name for f in study.factors]
     resp = [r.name for r in study.spec.responses]
@@ -47,7 +56,7 @@ def build_html(study, result: dict) -> str:
         f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(study.spec.name)}</title>"
         f"<style>{CSS}</style></head><body><h1>Study {html.escape(study.spec.name)}</h1>",
         f"<p>{html.escape(study.spec.description)}</p>",
-        f"<p>Evaluator <code>{html.escape(study.spec.evaluator)}</code>; {result['n_ok']} of "
+        f"<p>{_runs_what(study.spec)}; {result['n_ok']} of "
         f"{result['n_runs']} runs ok.</p><p class='note'>{html.escape(result['design_note'])}</p>",
     ]
     out.append(
