@@ -2,7 +2,15 @@
 simulation (``align``) and compare them channel by channel (``compare``, ``report``); ``judder compare``
 (``cli``) drives the lot. The method and the scores: docs/analysis.md, "Measured runs"."""
 
-from judder.measurement.channel_map import ChannelMap, load_channel_map
-from judder.measurement.load import load_measurement, read_raw
-
 __all__ = ["ChannelMap", "load_channel_map", "load_measurement", "read_raw"]
+_WHERE = {"ChannelMap": "channel_map", "load_channel_map": "channel_map", "load_measurement": "load",
+          "read_raw": "load"}
+
+
+def __getattr__(name: str):
+    # imported on first use: `judder --help` and the other commands load the CLI module of this
+    # package, which must not pull in pydantic schemas, pint and numpy for nothing
+    if name in _WHERE:
+        import importlib
+        return getattr(importlib.import_module(f"judder.measurement.{_WHERE[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

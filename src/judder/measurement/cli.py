@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from pydantic import ValidationError
 
 from judder.errors import ModelError
 
@@ -50,6 +49,8 @@ def parse_pairs(items: list[str] | None) -> dict[str, str]:
 def plan(cm, pairs: dict[str, str], sim) -> tuple:
     """The map with the ``--channel`` pairs folded in, the judder names to compare and, per name, the
     measured channel it comes from."""
+    from pydantic import ValidationError
+
     from judder.measurement.channel_map import ChannelMap, MappedChannel
     from judder.model.errors import did_you_mean
     cm = cm.model_copy() if cm is not None else ChannelMap()
@@ -88,7 +89,7 @@ def plan(cm, pairs: dict[str, str], sim) -> tuple:
 
 
 def register(app: typer.Typer) -> None:
-    from judder.cli import emit
+    from judder.console import emit
 
     @app.command("compare")
     def compare_cmd(sim: Path = typer.Argument(..., help="Simulated run (judder result: .parquet, .csv, .mat, .mf4)."),

@@ -13,8 +13,6 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from judder.tire.params import TireParameters, build_parameters, load_tir
-
 DEFAULT_TIRE = "PacejkaBook_Defaults.tir"
 
 
@@ -32,6 +30,15 @@ def evaluate(params, *args, **kwargs):
     """Vectorised steady-state Magic Formula; see ``judder.tire.mf.evaluate``."""
     from judder.tire.mf import evaluate as _evaluate
     return _evaluate(params, *args, **kwargs)
+
+
+def __getattr__(name: str):
+    # the .tir reader on first use: importing the package (the CLI's tyre group, a kernel's
+    # `from judder.tire import _layout`) must not load NumPy and the reader for nothing
+    if name in ("TireParameters", "build_parameters", "load_tir"):
+        from judder.tire import params
+        return getattr(params, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 __all__ = ["TireParameters", "build_parameters", "load_tir", "evaluate", "default_tire_path", "data_dir",
