@@ -4,6 +4,12 @@ Terms are tuples of factor indices: ``(0,)`` linear A, ``(0, 1)`` interaction A*
 The ANOVA rows per term use the *adjusted* (Type III, "Adj SS") sums of squares that Design-Expert
 and Minitab print; they add up to the model SS only when the term columns are orthogonal
 (e.g. a CCD with orthogonal alpha), while Model + Residual = Total always holds.
+
+The fit and its statistics are statsmodels' (``OLS(...).fit()``: coefficients, ``bse``, ``tvalues``,
+``pvalues``, ``rsquared(_adj)``, the model F test, and ``get_influence()`` for leverage and PRESS).
+Own code is only what statsmodels does not give for a plain design matrix: the per-term adjusted SS
+(``anova_lm`` needs a patsy formula; a one-df term's adjusted SS is b^2 / (X'X)^-1_ii, its F the
+square of its t), lack of fit against pure error, and the saturated and deterministic cases.
 """
 
 from __future__ import annotations
@@ -12,8 +18,9 @@ import itertools
 import math
 from typing import Sequence
 
+import warnings
+
 import numpy as np
-import statsmodels.api as sm
 from scipy import stats
 
 from judder.errors import ModelError
@@ -54,13 +61,6 @@ def model_matrix(X: np.ndarray, terms: Sequence[tuple[int, ...]]) -> np.ndarray:
     X = np.atleast_2d(np.asarray(X, dtype=float))
     cols = [np.ones(len(X))] + [np.prod(X[:, list(t)], axis=1) for t in terms]
     return np.column_stack(cols)
-
-
-def _f_p(ms, ms_err, df, df_err):
-    if df_err <= 0 or not (ms_err > 0):
-        return None, None
-    f = ms / ms_err
-    return float(f), float(stats.f.sf(f, df, df_err))
 
 
 class ResponseSurface:
@@ -117,41 +117,46 @@ class ResponseSurface:
         if np.linalg.matrix_rank(M) < p:
             raise ModelError("the design cannot estimate every term of the model (aliased terms)")
         self.X, self.y, self.M = Xc, y, M
-        self.result = sm.OLS(y, M).fit()
+        from statsmodels.regression.linear_model import OLS  # 1-4 s to import: only when fitting
+
+        # QR, not the default pinv: M has full rank (checked above), and QR keeps the fit's rounding
+        # at the level of the hand-written fit it replaced (same printed numbers)
+        self.result = OLS(y, M, hasconst=True).fit(method="qr")
         self.coef_ = np.asarray(self.result.params)
         self._stats()
         self._fitted = True
         return self
 
     def _stats(self) -> None:
-        y, M, n, p = self.y, self.M, len(self.y), self.M.shape[1]
-        self.resid_ = y - M @ self.coef_
-        self.ss_total = float(np.sum((y - y.mean()) ** 2))
-        self.ss_resid = float(self.resid_ @ self.resid_)
+        r, n, p = self.result, len(self.y), self.M.shape[1]
         self.df_resid = n - p
         self.df_model = p - 1
-        self.ms_resid = self.ss_resid / self.df_resid if self.df_resid > 0 else float("nan")
-        # hat-matrix diagonal without forming the n x n matrix
-        q, _ = np.linalg.qr(M)
-        self.leverage_ = np.sum(q * q, axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            loo = self.resid_ / (1.0 - self.leverage_)
-        saturated = np.any(self.leverage_ > 1 - 1e-10)
-        self.press = float("inf") if saturated else float(loo @ loo)
-        self.r2 = 1.0 - self.ss_resid / self.ss_total if self.ss_total > 0 else float("nan")
-        self.r2_adj = (
-            1.0 - self.ms_resid / (self.ss_total / (n - 1))
-            if self.df_resid > 0 and self.ss_total > 0
-            else float("nan")
-        )
+        self.resid_ = np.asarray(r.resid)
+        self.ss_total = float(r.centered_tss)
+        self.ss_resid = float(r.ssr)
+        self.ms_resid = float(r.mse_resid) if self.df_resid > 0 else float("nan")
+        # (X'X)^-1 without the error variance: defined also for a saturated model
+        self._xtx_inv_diag = np.diag(np.asarray(r.normalized_cov_params))
+        saturated = self.df_resid == 0
+        with warnings.catch_warnings(), np.errstate(divide="ignore", invalid="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # statsmodels divides by df_resid = 0
+            infl = r.get_influence()
+            self.leverage_ = np.asarray(infl.hat_matrix_diag)
+            saturated = saturated or bool(np.any(self.leverage_ > 1 - 1e-10))
+            self.press = float("inf") if saturated else float(np.sum(np.asarray(infl.resid_press) ** 2))
+            ok = self.df_resid > 0 and self.ss_total > 0
+            self.r2 = float(r.rsquared) if self.ss_total > 0 else float("nan")
+            self.r2_adj = float(r.rsquared_adj) if ok else float("nan")
+            self.se_ = np.asarray(r.bse) if self.df_resid > 0 else np.full(p, np.nan)
+            self._t = np.asarray(r.tvalues) if self.df_resid > 0 else np.full(p, np.nan)
+            self._p = np.asarray(r.pvalues) if self.df_resid > 0 else np.full(p, np.nan)
+            model_test = (float(r.fvalue), float(r.f_pvalue)) if ok and self.ms_resid > 0 else (None, None)
+        self._model_f = model_test
         self.r2_pred = (
             1.0 - self.press / self.ss_total
             if self.ss_total > 0 and math.isfinite(self.press)
             else float("nan")
         )
-        xtx_inv = np.linalg.inv(M.T @ M)
-        self._xtx_inv_diag = np.diag(xtx_inv)
-        self.se_ = np.sqrt(self._xtx_inv_diag * self.ms_resid) if self.df_resid > 0 else np.full(p, np.nan)
 
     def _check(self):
         if not self._fitted:
@@ -181,8 +186,8 @@ class ResponseSurface:
         out = []
         for i, name in enumerate(["Intercept"] + self.term_names):
             b, se = float(self.coef_[i]), float(self.se_[i])
-            t = b / se if se > 0 else None
-            pv = float(2 * stats.t.sf(abs(t), self.df_resid)) if t is not None else None
+            t = float(self._t[i]) if se > 0 else None
+            pv = float(self._p[i]) if t is not None else None
             out.append({"term": name, "coef": b, "se": se if math.isfinite(se) else None, "t": t, "p": pv})
         return out
 
@@ -202,29 +207,33 @@ class ResponseSurface:
         """Rows: Model, each term, Residual, [Lack of fit, Pure error], Total (SS, df, MS, F, p)."""
         self._check()
         rows = []
-        mse, dfe = self.ms_resid, self.df_resid
+        dfe = self.df_resid
         ss_model = self.ss_total - self.ss_resid
 
-        def row(source, ss, df, test=True):
+        def row(source, ss, df):
             ms = ss / df if df > 0 else None
-            f, p = _f_p(ms, mse, df, dfe) if (test and ms is not None) else (None, None)
-            return {"source": source, "ss": float(ss), "df": int(df), "ms": ms, "f": f, "p": p}
+            return {"source": source, "ss": float(ss), "df": int(df), "ms": ms, "f": None, "p": None}
 
-        rows.append(row("Model", ss_model, self.df_model))
+        model = row("Model", ss_model, self.df_model)
+        model["f"], model["p"] = self._model_f
+        rows.append(model)
         for i, name in enumerate(self.term_names, start=1):
-            rows.append(row(name, self.coef_[i] ** 2 / self._xtx_inv_diag[i], 1))  # adjusted SS
-        rows.append(row("Residual", self.ss_resid, dfe, test=False))
+            term = row(name, self.coef_[i] ** 2 / self._xtx_inv_diag[i], 1)  # adjusted SS
+            if self.se_[i] > 0:  # a one-df term's F is its t squared, same p
+                term["f"], term["p"] = float(self._t[i] ** 2), float(self._p[i])
+            rows.append(term)
+        rows.append(row("Residual", self.ss_resid, dfe))
         ss_pe, df_pe = self._pure_error()
         df_lof = dfe - df_pe
         if df_pe > 0 and df_lof > 0:
             ms_pe = ss_pe / df_pe
-            lof = row("Lack of fit", self.ss_resid - ss_pe, df_lof, test=False)
+            lof = row("Lack of fit", self.ss_resid - ss_pe, df_lof)
             if ms_pe > 0:
                 lof["f"] = lof["ms"] / ms_pe
                 lof["p"] = float(stats.f.sf(lof["f"], df_lof, df_pe))
             rows.append(lof)
-            rows.append(row("Pure error", ss_pe, df_pe, test=False))
-        rows.append(row("Total", self.ss_total, len(self.y) - 1, test=False))
+            rows.append(row("Pure error", ss_pe, df_pe))
+        rows.append(row("Total", self.ss_total, len(self.y) - 1))
         return rows
 
     def notes(self) -> list[str]:

@@ -99,17 +99,16 @@ def main_effects(X, y, names: Sequence[str] | None = None) -> Effects:
     if n < k + 1:
         raise ModelError(f"{k} main effects need at least {k + 1} two-level runs, got {n}")
     M = np.column_stack([np.ones(n), X])
-    beta, *_ = np.linalg.lstsq(M, y, rcond=None)
-    effects = 2.0 * beta[1:]
+    from statsmodels.regression.linear_model import OLS  # slow to import: only when screening
+
+    fit = OLS(y, M, hasconst=True).fit()
+    effects = 2.0 * np.asarray(fit.params)[1:]
     df_err = n - k - 1
     se = p = None
     if df_err > 0:
-        resid = y - M @ beta
-        mse = float(resid @ resid) / df_err
-        cov = mse * np.linalg.inv(M.T @ M)
-        se = 2.0 * np.sqrt(np.diag(cov)[1:])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            p = 2 * stats.t.sf(np.abs(effects / se), df_err)
+        with np.errstate(divide="ignore", invalid="ignore"):  # an exact fit has zero standard errors
+            se = 2.0 * np.asarray(fit.bse)[1:]
+            p = np.asarray(fit.pvalues)[1:]
         notes.append(f"{df_err} df left for error: p values use it; Lenth's margins shown as well")
     else:
         notes.append("no error degrees of freedom: significance from Lenth's pseudo standard error")
