@@ -1,7 +1,14 @@
-"""Optimisation of a fitted response surface or of any callable, with SLSQP and seeded multi-start.
+"""Optimisation of a fitted response surface or of any callable, with seeded multi-start.
 
 The region is the coded box [-1, 1]^k (the factor ranges) or, optionally, the sphere of radius
 alpha that a CCD explores. Both objectives share one interface: a function of the coded vector.
+
+A fitted surface is smooth and has an exact gradient: SLSQP. The simulator in the loop is not: a run
+converged to about 1e-6 changes by that much between neighbouring points, so a finite-difference
+gradient with SLSQP's default step (~1.5e-8) is solver noise (the optimiser stops where it started).
+Direct optimisation therefore uses COBYQA (scipy's derivative-free trust-region method, bounds and
+the sphere as a constraint), stopping at a trust radius ``xtol`` in coded units that is well above
+the noise's reach (noise 1e-6 on a curvature of order 1 blurs the optimum by about 1e-3).
 """
 
 from __future__ import annotations
@@ -71,9 +78,17 @@ def optimize(
     gradient: Callable | None = None,
     factors=None,
     factor_names=None,
+    method: str = "SLSQP",
+    xtol: float = 1e-4,
+    max_evaluations: int | None = None,
 ) -> Optimum:
     """Minimise or maximise ``objective(x_coded)`` over the coded box (``bounds``, default +-1) or the
-    sphere ``|x| <= radius``. Returns the best of ``n_starts`` SLSQP runs (first start at the centre)."""
+    sphere ``|x| <= radius``. Returns the best of ``n_starts`` runs (first start at the centre) of
+    ``method``: "SLSQP" (gradient-based: ``gradient`` or finite differences, for smooth objectives)
+    or "COBYQA" (derivative-free, for noisy ones; stops at trust radius ``xtol``, coded units, or after
+    ``max_evaluations`` calls per start)."""
+    if method not in ("SLSQP", "COBYQA"):
+        raise ModelError(f"method must be 'SLSQP' or 'COBYQA', not {method!r}")
     goal = {"min": "minimize", "minimise": "minimize", "max": "maximize", "maximise": "maximize"}.get(
         goal, goal
     )
@@ -99,16 +114,15 @@ def optimize(
 
     jac = (lambda x: sign * np.asarray(gradient(x), dtype=float)) if gradient is not None else None
     best, runs = None, []
+    if method == "SLSQP":
+        options = {"maxiter": 200, "ftol": 1e-10}
+    else:
+        jac = None
+        span = float(np.min(b[:, 1] - b[:, 0]))
+        options = {"initial_tr_radius": 0.25 * span, "final_tr_radius": xtol,
+                   "maxfev": max_evaluations or 60 * (k + 1)}
     for x0 in _starts(k, max(1, n_starts), seed, b[:, 0], b[:, 1], rad):
-        r = minimize(
-            f,
-            x0,
-            jac=jac,
-            method="SLSQP",
-            bounds=b,
-            constraints=cons,
-            options={"maxiter": 200, "ftol": 1e-10},
-        )
+        r = minimize(f, x0, jac=jac, method=method, bounds=b, constraints=cons, options=options)
         x = np.clip(r.x, b[:, 0], b[:, 1])
         feasible = rad is None or x @ x <= rad**2 * (1 + 1e-6)
         runs.append(
@@ -176,9 +190,12 @@ def optimize_evaluator(
     radius: float | None = None,
     n_starts: int = 3,
     seed: int = 0,
+    xtol: float = 1e-3,
+    max_evaluations: int | None = None,
 ) -> Optimum:
     """Direct optimisation with the evaluator (e.g. the simulator) in the loop: each objective call is
-    one run ``evaluator(params)[response]``. Gradients are by finite differences, so this is costly."""
+    one run ``evaluator(params)[response]``. Derivative-free (COBYQA): the runs' convergence noise
+    would swamp finite-difference gradients. ``xtol``: final trust radius in coded units."""
     from judder.doe.factors import parameters, to_natural
 
     def obj(x):
@@ -196,4 +213,7 @@ def optimize_evaluator(
         n_starts=n_starts,
         seed=seed,
         factors=factors,
+        method="COBYQA",
+        xtol=xtol,
+        max_evaluations=max_evaluations,
     )
