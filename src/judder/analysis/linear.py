@@ -4,7 +4,8 @@ Modes: eigenvalues of A, undamped natural frequency |lambda| / 2 pi, damping rat
 |lambda|, and the mode's kinetic-energy distribution over bodies and directions (from the velocity
 part of the eigenvector), which names it: "chassis z", "wheel_fl rx". FRFs:
 H(jw) = C (jw I - A)^-1 B + D, through the eigen-decomposition when it is well conditioned (cost
-independent of the number of frequencies), by direct solves otherwise.
+independent of the number of frequencies), otherwise by one sparse LU (SuperLU) of jw I - A a
+frequency: A of the car is a few per cent non-zero, and the rigid-body modes make it defective.
 """
 
 from __future__ import annotations
@@ -12,7 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg
+from scipy import linalg, sparse
+from scipy.sparse.linalg import splu
 
 from judder.solve.linearize import LinearModel
 
@@ -91,14 +93,20 @@ def frf(lin: LinearModel, freqs_hz: np.ndarray, inputs: list[str] | None = None,
 def apply_resolvent(A: np.ndarray, R: np.ndarray, s: np.ndarray) -> np.ndarray:
     """(s_k I - A)^-1 R for every s_k: (nf, n, m). Through the eigen-decomposition when it is well
     conditioned (cost independent of the number of frequencies), else one LU a frequency (rigid-body
-    modes make A defective)."""
+    modes make A defective): sparse, A's exact zeros dropped."""
     lam, V = linalg.eig(A)
     cond = np.linalg.cond(V)
     if np.isfinite(cond) and cond < 1e8:
         VR = linalg.solve(V, R.astype(complex))
         return np.einsum("ij,kj,jm->kim", V, 1.0 / (s[:, None] - lam[None, :]), VR)
     n = A.shape[0]
-    return np.stack([linalg.solve(sk * np.eye(n) - A, R.astype(complex)) for sk in s])
+    As = sparse.csc_matrix(A, dtype=complex)
+    eye = sparse.identity(n, dtype=complex, format="csc")
+    Rc = np.ascontiguousarray(R, dtype=complex)
+    out = np.empty((len(s), n, R.shape[1]), complex)
+    for k, sk in enumerate(s):
+        out[k] = splu((sk * eye - As).tocsc()).solve(Rc)
+    return out
 
 
 def occupancy_figure(lin: LinearModel, path, tol: float = 0.0, title: str | None = None):

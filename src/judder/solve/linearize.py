@@ -4,7 +4,19 @@ Reduced coordinates, so quaternion normalisation adds no spurious modes: per bod
 and a rotation vector in body axes (``phi``, q = q_ref * exp(phi)), then per body the velocity and
 the angular velocity (body axes), then the elements' internal states. The rotation-vector rate is
 ``J_r(phi)^-1 w``, which matters about a spinning operating point (a rolling wheel).
-Derivatives by central differences of the compiled right-hand side and sensors.
+
+A = (rate rows) x (full-state Jacobian) x (map from reduced coordinates to the full state: identity
+for positions, velocities and internal states, d(q_ref * exp(phi)) / d phi for the quaternions); the
+pose-rate rows are analytic (the velocity, and J_r^-1 w with d/dphi = -[w]x / 2 at phi = 0). The
+full-state Jacobian is a central difference: the compiled grouped forward differences (the kernel of
+``CompiledModel.jacobian``, each body's columns with only the elements on that body evaluated) plus
+backward differences with the same steps, one compiled evaluation a column. The steps are
+``fd_steps`` carried to the full state, so A is the one the reduced central differences gave (to
+1.7e-9 on the car). Forward differences alone are not enough: at rest the tyres and brakes sit on
+the kinks of their slip and friction laws (zero speed), where a one-sided difference takes one
+side's slope (the wheels' spin damping doubles, the 13.4 Hz steer mode disappears). B, C and D by
+central differences of the compiled right-hand side and sensors in reduced coordinates (there is no
+compiled sensor Jacobian; C only for the asked outputs).
 """
 
 from __future__ import annotations
@@ -16,7 +28,7 @@ import numpy as np
 from judder.errors import ModelError
 from judder.mbs.bodies import NBS
 from judder.mbs.compile import CompiledModel
-from judder.solve.statics import perturb_pose
+from judder.solve.statics import _expq, _lmat, _pose_index, perturb_pose
 
 POS_NAMES = ["x", "y", "z", "rx", "ry", "rz"]
 VEL_NAMES = ["vx", "vy", "vz", "wx", "wy", "wz"]
@@ -78,6 +90,67 @@ def fd_steps(cm: CompiledModel) -> np.ndarray:
     return np.concatenate([np.full(6 * nb, 1e-7), np.full(6 * nb, 1e-6), 1e-7 * cm.typ[NBS * nb:]])
 
 
+def _full_steps(cm: CompiledModel) -> np.ndarray:
+    """``fd_steps`` on the full state: a quaternion component gets half the rotation step (a rotation
+    phi moves q by q * (0, phi / 2))."""
+    nb = cm.nb
+    st = fd_steps(cm)
+    h = np.empty(cm.n)
+    for b in range(nb):
+        o = NBS * b
+        h[o:o + 3] = st[6 * b:6 * b + 3]
+        h[o + 3:o + 7] = 0.5 * st[6 * b + 3]
+        h[o + 7:o + 13] = st[6 * nb + 6 * b:6 * nb + 6 * b + 6]
+    h[NBS * nb:] = st[12 * nb:]
+    return h
+
+
+def full_jacobian(cm: CompiledModel, y: np.ndarray, t: float = 0.0, W=None) -> np.ndarray:
+    """d(dy/dt)/dy of the full state by central differences: the compiled grouped forward differences
+    plus backward differences with the same steps (``_full_steps``, floored at 1.5e-8 |y| as in
+    the kernel), one compiled evaluation a column."""
+    y = np.ascontiguousarray(y, dtype=float)
+    W = W or cm.work()
+    typ = _full_steps(cm) / 1.5e-8               # the kernel's step is 1.5e-8 * max(|y_j|, typ_j)
+    h = 1.5e-8 * np.maximum(np.abs(y), typ)
+    du = np.zeros(0)
+    f0 = np.empty(cm.n)
+    cm.code.f_eval(float(t), y, cm.M, W, du, f0)
+    J = np.empty((cm.n, cm.n))                   # CompiledModel.jacobian with these steps
+    cm.code.jacobian(float(t), y, cm.M, W, du, f0, typ, cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, J)
+    yb = y.copy()
+    for j in range(cm.n):
+        yb[j] = y[j] - h[j]
+        J[:, j] = 0.5 * (J[:, j] + (f0 - cm.f(t, yb, W=W)) / h[j])
+        yb[j] = y[j]
+    return J
+
+
+def reduced_jacobian(cm: CompiledModel, y_ref: np.ndarray, t: float = 0.0, W=None) -> np.ndarray:
+    """d(reduced state rate) / d(reduced state) at x = 0 (``LinearModel.A``)."""
+    nb = cm.nb
+    nz = cm.n - NBS * nb
+    n = 12 * nb + nz
+    ip, iq, iv, iw = _pose_index(nb)
+    iz = np.arange(NBS * nb, cm.n)
+    Jf = full_jacobian(cm, y_ref, t, W)
+    rows = np.concatenate([np.hstack([iv, iw]).ravel(), iz])      # velocity and internal-state rates
+    Jr = Jf[rows]
+    dq = np.einsum("bij,bjk->bik", _lmat(y_ref[iq]), _expq(np.zeros((nb, 3)))[1])   # (nb, 4, 3)
+    A = np.zeros((n, n))
+    Ap = A[6 * nb:, :6 * nb].reshape(len(rows), nb, 6)
+    Ap[:, :, :3] = Jr[:, ip]
+    Ap[:, :, 3:] = np.einsum("rbi,bik->rbk", Jr[:, iq], dq)
+    A[6 * nb:, 6 * nb:12 * nb] = Jr[:, np.hstack([iv, iw]).ravel()]
+    A[6 * nb:, 12 * nb:] = Jr[:, iz]
+    for b in range(nb):                                           # pose rates: analytic
+        A[6 * b:6 * b + 3, 6 * nb + 6 * b:6 * nb + 6 * b + 3] = np.eye(3)
+        A[6 * b + 3:6 * b + 6, 6 * nb + 6 * b + 3:6 * nb + 6 * b + 6] = np.eye(3)
+        wx, wy, wz = y_ref[iw[b]]
+        A[6 * b + 3:6 * b + 6, 6 * b + 3:6 * b + 6] = -0.5 * np.array([[0, -wz, wy], [wz, 0, -wx], [-wy, wx, 0]])
+    return A
+
+
 def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0,
               inputs: list[str] | None = None, outputs: list[str] | None = None) -> LinearModel:
     """Linear model about ``y_ref`` (default the model's initial state) for the named inputs (default
@@ -124,14 +197,12 @@ def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0
     steps = fd_steps(cm)
     x0 = np.zeros(n)
     du0 = np.zeros(nu)
-    A = np.empty((n, n))
+    A = reduced_jacobian(cm, y_ref, t, W)
     C = np.empty((len(out_idx), n))
-    for j in range(n):
+    for j in range(n if out_idx else 0):
         e = np.zeros(n)
         e[j] = steps[j]
-        A[:, j] = (F(x0 + e, du0) - F(x0 - e, du0)) / (2 * steps[j])
-        if out_idx:
-            C[:, j] = (G(x0 + e, du0) - G(x0 - e, du0)) / (2 * steps[j])
+        C[:, j] = (G(x0 + e, du0) - G(x0 - e, du0)) / (2 * steps[j])
     B = np.empty((n, len(in_idx)))
     D = np.empty((len(out_idx), len(in_idx)))
     for k, ik in enumerate(in_idx):
