@@ -26,12 +26,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from judder.analysis.linear import apply_resolvent
 from judder.errors import ModelError
 from judder.mbs.bodies import NBS
 from judder.mbs.compile import CompiledModel
-from judder.solve.linearize import LinearModel, fd_steps, linearize, state_map
+from judder.solve.linearize import LinearModel, full_central, full_steps, linearize, reduction, state_map
 from judder.units import SI_UNITS
 
 COMPONENTS = ["fx", "fy", "fz", "tx", "ty", "tz"]
@@ -92,19 +94,9 @@ def cut_around(cm: CompiledModel, bodies: list[str]) -> list[str]:
 
 def _components(nb: int, edges: list[tuple[int, int]]) -> np.ndarray:
     """Connected component label of each body through the given body pairs (ground excluded)."""
-    lab = np.arange(nb)
-
-    def root(a):
-        while lab[a] != a:
-            lab[a] = lab[lab[a]]
-            a = lab[a]
-        return a
-    for a, b in edges:
-        if a < nb and b < nb:
-            ra, rb = root(a), root(b)
-            if ra != rb:
-                lab[max(ra, rb)] = min(ra, rb)
-    return np.array([root(b) for b in range(nb)])
+    pairs = np.array([(a, b) for a, b in edges if a < nb and b < nb], dtype=int).reshape(-1, 2)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(nb, nb))
+    return connected_components(graph, directed=False)[1]
 
 
 def _one_element_model(cm: CompiledModel, k: int) -> tuple:
@@ -200,7 +192,7 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
                 in_recv[12 * nb + e.states.start - NBS * nb:12 * nb + e.states.stop - NBS * nb] = True
     # each path's linearised wrench on its receiver body: dF = K x + L du
     full = state_map(cm, y_ref)
-    steps = fd_steps(cm)
+    hfull, Sred = full_steps(cm, y_ref), reduction(cm, y_ref)
     iu = cm.input_names.index(input_name)
     nu = len(cm.input_names)
     W = cm.work()
@@ -213,11 +205,9 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
         def wr(x, du, M1=M1, b=b):
             return _wrench(cm, M1, b, t, full(x), du, W)
         x0, du0 = np.zeros(n), np.zeros(nu)
-        Kp = np.empty((6, n))
-        for j in range(n):
-            e = np.zeros(n)
-            e[j] = steps[j]
-            Kp[:, j] = (wr(x0 + e, du0) - wr(x0 - e, du0)) / (2 * steps[j])
+        # differenced in the full state with A's steps, so that A's receiver rows minus the path
+        # shares cancel to rounding (the FRF near 0.5 Hz moves by 1e-2 for a 1e-9 change of A)
+        Kp = full_central(lambda y, M1=M1, b=b: _wrench(cm, M1, b, t, y, du0, W), y_ref, hfull) @ Sred
         e = np.zeros(nu)
         e[iu] = 1e-6
         K[p], L[p] = Kp, ((wr(x0, du0 + e) - wr(x0, du0 - e)) / 2e-6)[:, None]

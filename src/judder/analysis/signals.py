@@ -267,7 +267,10 @@ def band_rms(f, P, band: tuple[float | None, float | None] = (None, None)) -> fl
 def channel(res, name: str, fs: float | None = None):
     """``(x, fs, t0)`` of a Result's channel. A uniformly sampled run is used as is; otherwise (or
     when ``fs`` differs from the run's rate) it is linearly interpolated onto a uniform grid at
-    ``fs`` (default: 1 / median step) -- spectra need uniform samples."""
+    ``fs`` (default: 1 / median step) -- spectra need uniform samples. Below the run's rate the
+    channel is low-passed first, so content above the new Nyquist frequency does not fold back:
+    ``resample_poly`` for a rational rate ratio, else a zero-phase Butterworth low-pass at 0.8
+    times the new Nyquist frequency, then the interpolation."""
     t = as_signal(res.t)
     x = as_signal(res[name])
     try:
@@ -276,9 +279,27 @@ def channel(res, name: str, fs: float | None = None):
         fs0 = None
     if fs0 is not None and (fs is None or abs(fs - fs0) <= 1e-9 * fs0):
         return x, fs0, float(t[0])
-    fs = fs or 1.0 / float(np.median(np.diff(t)))
+    fs_native = fs0 or 1.0 / float(np.median(np.diff(t)))
+    fs = fs or fs_native
     tu = t[0] + np.arange(int(np.floor((t[-1] - t[0]) * fs + 1e-9)) + 1) / fs
-    return np.interp(tu, t, x), float(fs), float(t[0])
+    if fs >= fs_native * (1 - 1e-9):
+        return np.interp(tu, t, x), float(fs), float(t[0])
+    return _downsample(t, x, fs0, fs_native, fs, tu), float(fs), float(t[0])
+
+
+def _downsample(t, x, fs0, fs_native, fs, tu) -> np.ndarray:
+    from fractions import Fraction
+
+    ratio = Fraction(fs / fs_native).limit_denominator(1000)
+    if fs0 is not None and abs(float(ratio) * fs_native - fs) <= 1e-9 * fs:
+        return _sig.resample_poly(x, ratio.numerator, ratio.denominator)[:len(tu)]
+    if fs0 is None:  # non-uniform steps: onto a uniform grid at the native rate first
+        tn = t[0] + np.arange(int(np.floor((t[-1] - t[0]) * fs_native + 1e-9)) + 1) / fs_native
+        xn = np.interp(tn, t, x)
+    else:
+        tn, xn = t, x
+    sos = _sig.butter(8, 0.8 * fs / 2, fs=fs_native, output="sos")
+    return np.interp(tu, tn, _sig.sosfiltfilt(sos, xn))
 
 
 def rms_of(res, name: str, fs: float | None = None, **kw) -> float:

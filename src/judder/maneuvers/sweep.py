@@ -169,9 +169,8 @@ def analyse_sweep(run) -> SweepResult:
     for j, o in enumerate(outputs):
         y = res[o][win] - np.mean(res[o][win])
         _, Suy = sps.csd(x, y, fs=fs, nperseg=nper)
-        _, Syy = sps.welch(y, fs=fs, nperseg=nper)
         H[o] = (Suy / Suu)[keep]
-        coh[o] = (np.abs(Suy) ** 2 / np.maximum(Suu * Syy, 1e-300))[keep]
+        coh[o] = sps.coherence(x, y, fs=fs, nperseg=nper)[1][keep]
         HL[o] = Hl[:, j, 0]
         units[o] = f"{lin.output_units[j]}/{SI_UNITS[dim]}"
     fk = f[keep]

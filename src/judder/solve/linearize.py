@@ -14,9 +14,10 @@ backward differences with the same steps, one compiled evaluation a column. The 
 ``fd_steps`` carried to the full state, so A is the one the reduced central differences gave (to
 1.7e-9 on the car). Forward differences alone are not enough: at rest the tyres and brakes sit on
 the kinks of their slip and friction laws (zero speed), where a one-sided difference takes one
-side's slope (the wheels' spin damping doubles, the 13.4 Hz steer mode disappears). B, C and D by
-central differences of the compiled right-hand side and sensors in reduced coordinates (there is no
-compiled sensor Jacobian; C only for the asked outputs).
+side's slope (the wheels' spin damping doubles, the 13.4 Hz steer mode disappears). B and D by
+central differences of the compiled right-hand side and sensors in the inputs; C by central differences of
+the sensors in the full state with A's steps (there is no compiled sensor Jacobian; only the asked
+outputs), so that path wrenches (``analysis.paths``) differenced the same way stay consistent.
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ def full_jacobian(cm: CompiledModel, y: np.ndarray, t: float = 0.0, W=None) -> n
     y = np.ascontiguousarray(y, dtype=float)
     W = W or cm.work()
     typ = _full_steps(cm) / 1.5e-8               # the kernel's step is 1.5e-8 * max(|y_j|, typ_j)
-    h = 1.5e-8 * np.maximum(np.abs(y), typ)
+    h = full_steps(cm, y)
     du = np.zeros(0)
     f0 = np.empty(cm.n)
     cm.code.f_eval(float(t), y, cm.M, W, du, f0)
@@ -126,23 +127,49 @@ def full_jacobian(cm: CompiledModel, y: np.ndarray, t: float = 0.0, W=None) -> n
     return J
 
 
+def reduction(cm: CompiledModel, y_ref: np.ndarray) -> np.ndarray:
+    """d(full state) / d(reduced state) at x = 0, (cm.n, n): identity for positions, velocities and
+    internal states, d(q_ref * exp(phi)) / d phi = L(q_ref) [0; I/2] for the quaternions."""
+    nb = cm.nb
+    n = 12 * nb + cm.n - NBS * nb
+    ip, iq, iv, iw = _pose_index(nb)
+    dq = np.einsum("bij,bjk->bik", _lmat(y_ref[iq]), _expq(np.zeros((nb, 3)))[1])   # (nb, 4, 3)
+    S = np.zeros((cm.n, n))
+    for b in range(nb):
+        S[ip[b], 6 * b:6 * b + 3] = np.eye(3)
+        S[iq[b], 6 * b + 3:6 * b + 6] = dq[b]
+        S[np.concatenate([iv[b], iw[b]]), 6 * nb + 6 * b:6 * nb + 6 * b + 6] = np.eye(6)
+    S[NBS * nb:, 12 * nb:] = np.eye(cm.n - NBS * nb)
+    return S
+
+
+def full_central(fun, y: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """d fun / dy by central differences with steps h (for sensors and path wrenches: the same steps
+    as ``full_jacobian``, so their derivatives are consistent with A's)."""
+    yp = np.array(y, dtype=float)
+    cols = []
+    for j in range(len(yp)):
+        yp[j] = y[j] + h[j]
+        fp = np.asarray(fun(yp), float)
+        yp[j] = y[j] - h[j]
+        cols.append((fp - np.asarray(fun(yp), float)) / (2 * h[j]))
+        yp[j] = y[j]
+    return np.column_stack(cols)
+
+
+def full_steps(cm: CompiledModel, y: np.ndarray) -> np.ndarray:
+    """The steps of ``full_jacobian`` at y."""
+    return 1.5e-8 * np.maximum(np.abs(y), _full_steps(cm) / 1.5e-8)
+
+
 def reduced_jacobian(cm: CompiledModel, y_ref: np.ndarray, t: float = 0.0, W=None) -> np.ndarray:
     """d(reduced state rate) / d(reduced state) at x = 0 (``LinearModel.A``)."""
     nb = cm.nb
-    nz = cm.n - NBS * nb
-    n = 12 * nb + nz
-    ip, iq, iv, iw = _pose_index(nb)
-    iz = np.arange(NBS * nb, cm.n)
-    Jf = full_jacobian(cm, y_ref, t, W)
-    rows = np.concatenate([np.hstack([iv, iw]).ravel(), iz])      # velocity and internal-state rates
-    Jr = Jf[rows]
-    dq = np.einsum("bij,bjk->bik", _lmat(y_ref[iq]), _expq(np.zeros((nb, 3)))[1])   # (nb, 4, 3)
+    n = 12 * nb + cm.n - NBS * nb
+    iw = _pose_index(nb)[3]
+    rows = np.concatenate([np.hstack(_pose_index(nb)[2:]).ravel(), np.arange(NBS * nb, cm.n)])
     A = np.zeros((n, n))
-    Ap = A[6 * nb:, :6 * nb].reshape(len(rows), nb, 6)
-    Ap[:, :, :3] = Jr[:, ip]
-    Ap[:, :, 3:] = np.einsum("rbi,bik->rbk", Jr[:, iq], dq)
-    A[6 * nb:, 6 * nb:12 * nb] = Jr[:, np.hstack([iv, iw]).ravel()]
-    A[6 * nb:, 12 * nb:] = Jr[:, iz]
+    A[6 * nb:] = full_jacobian(cm, y_ref, t, W)[rows] @ reduction(cm, y_ref)   # velocity, internal rates
     for b in range(nb):                                           # pose rates: analytic
         A[6 * b:6 * b + 3, 6 * nb + 6 * b:6 * nb + 6 * b + 3] = np.eye(3)
         A[6 * b + 3:6 * b + 6, 6 * nb + 6 * b + 3:6 * nb + 6 * b + 6] = np.eye(3)
@@ -199,10 +226,9 @@ def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0
     du0 = np.zeros(nu)
     A = reduced_jacobian(cm, y_ref, t, W)
     C = np.empty((len(out_idx), n))
-    for j in range(n if out_idx else 0):
-        e = np.zeros(n)
-        e[j] = steps[j]
-        C[:, j] = (G(x0 + e, du0) - G(x0 - e, du0)) / (2 * steps[j])
+    if out_idx:
+        C = full_central(lambda y: cm.sensors(t, y, du0, W=W)[out_idx], y_ref, full_steps(cm, y_ref)) \
+            @ reduction(cm, y_ref)
     B = np.empty((n, len(in_idx)))
     D = np.empty((len(out_idx), len(in_idx)))
     for k, ik in enumerate(in_idx):
