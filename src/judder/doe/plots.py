@@ -1,54 +1,34 @@
-"""Plots for designed experiments (matplotlib, Agg canvas, no pyplot state), saved atomically."""
+"""Plots for designed experiments, drawn and saved with the run report's helpers
+(judder.report.figures: Agg canvas, no pyplot state, atomic writes)."""
 
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from judder.io import atomic_write as _atomic_path
+from judder.report.figures import new_figure as _report_figure
+from judder.report.figures import save_figure
 
 
 def new_figure(w: float = 6.4, h: float = 4.2) -> Figure:
-    fig = Figure(figsize=(w, h), dpi=100)
-    FigureCanvasAgg(fig)
-    return fig
+    """The run report's figure (Agg canvas, constrained layout) at the study report's sizes."""
+    return _report_figure((w, h), dpi=100)
 
 
 def atomic_write(path, data: bytes) -> Path:
-    """Write to a temp file in the target directory, then os.replace: readers never see half a file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes 0600; give the file ordinary permissions
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-def save_figure(fig: Figure, path) -> Path:
-    """Save a figure atomically; the format follows the suffix (png by default)."""
-    path = Path(path)
-    fmt = path.suffix.lstrip(".") or "png"
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, bbox_inches="tight")
-    return atomic_write(path, buf.getvalue())
+    """Bytes written through judder.io.atomic_write (fsync, temporary file removed on failure)."""
+    with _atomic_path(path) as tmp:
+        Path(tmp).write_bytes(data)
+    return Path(path)
 
 
 def png_bytes(fig: Figure) -> bytes:
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", bbox_inches="tight")
+    fig.savefig(buf, format="png")
     return buf.getvalue()
 
 
