@@ -5,10 +5,10 @@ import numpy as np
 import pandas as pd
 import statsmodels.formula.api as smf
 from statsmodels.stats.anova import anova_lm
+from test_doe_rsm import NAMES, TABLE5
 
 from judder.doe.rsm import ResponseSurface
 from judder.doe.screening import main_effects
-from test_doe_rsm import NAMES, TABLE5
 
 FORMULA_TERMS = {f"{a}*{b}": f"{a}:{b}" for i, a in enumerate(NAMES) for b in NAMES[i + 1:]}
 FORMULA_TERMS |= {f"{a}^2": f"I({a} ** 2)" for a in NAMES} | {a: a for a in NAMES}

@@ -207,7 +207,7 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
         x0, du0 = np.zeros(n), np.zeros(nu)
         # differenced in the full state with A's steps, so that A's receiver rows minus the path
         # shares cancel to rounding (the FRF near 0.5 Hz moves by 1e-2 for a 1e-9 change of A)
-        Kp = full_central(lambda y, M1=M1, b=b: _wrench(cm, M1, b, t, y, du0, W), y_ref, hfull) @ Sred
+        Kp = full_central(lambda y, M1=M1, b=b, du0=du0: _wrench(cm, M1, b, t, y, du0, W), y_ref, hfull) @ Sred
         e = np.zeros(nu)
         e[iu] = 1e-6
         K[p], L[p] = Kp, ((wr(x0, du0 + e) - wr(x0, du0 - e)) / 2e-6)[:, None]

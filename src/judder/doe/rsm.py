@@ -16,9 +16,8 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Sequence
-
 import warnings
+from typing import Sequence
 
 import numpy as np
 from scipy import stats

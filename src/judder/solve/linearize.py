@@ -221,7 +221,6 @@ def linearize(cm: CompiledModel, y_ref: np.ndarray | None = None, t: float = 0.0
     def G(x, du):
         return cm.sensors(t, full_state(x), du, W=W)[out_idx]
 
-    steps = fd_steps(cm)
     x0 = np.zeros(n)
     du0 = np.zeros(nu)
     A = reduced_jacobian(cm, y_ref, t, W)
