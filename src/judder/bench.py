@@ -147,6 +147,11 @@ _BENCH_SPECS = {
                            "point_j": [0, 0, 0], "area": 8e-4, "chamber": "ch"},
     "hydraulic_chamber": {"type": "hydraulic_chamber", "volume": 1.8e-4, "bulk_modulus": 1.2e9,
                           "leakage": 1e-12, "pressure": 3e6},
+    "hydraulic_valve": {"type": "hydraulic_valve", "i": "a", "j": "b", "position": [0, 0, 0],
+                        "supply": "sp", "left": "cl", "right": "cr", "area_gradient": 6e-5,
+                        "underlap": 0.07, "tank_pressure": 1e5},
+    "hydraulic_supply": {"type": "hydraulic_supply", "volume": 6e-5, "bulk_modulus": 5e8, "pump_flow": 1.2e-4,
+                         "relief_pressure": 9e6, "leakage": 1e-13, "pressure": 2e6},
 }
 # elements a sample needs beside it (a cylinder's chamber, a chamber's cylinder)
 _SAMPLE_PARTNERS = {
@@ -154,6 +159,17 @@ _SAMPLE_PARTNERS = {
                                   "pressure": 3e6}},
     "hydraulic_chamber": {"cyl": {"type": "hydraulic_cylinder", "i": "a", "j": "b", "point_i": [0, 0, 0.3],
                                   "point_j": [0, 0, 0], "area": 8e-4, "chamber": "e"}},
+    # a valve between its supply and two chambers (rack blocked: no cylinder), a supply feeding a valve
+    "hydraulic_valve": {
+        "sp": {"type": "hydraulic_supply", "volume": 6e-5, "bulk_modulus": 5e8, "pump_flow": 1.2e-4,
+               "relief_pressure": 9e6, "pressure": 2e6},
+        "cl": {"type": "hydraulic_chamber", "volume": 9e-5, "bulk_modulus": 7e8, "pressure": 1.2e6},
+        "cr": {"type": "hydraulic_chamber", "volume": 8e-5, "bulk_modulus": 7e8, "pressure": 0.6e6}},
+    "hydraulic_supply": {
+        "v": {"type": "hydraulic_valve", "i": "a", "j": "b", "position": [0, 0, 0], "supply": "e", "left": "cl",
+              "right": "cr", "area_gradient": 6e-5, "underlap": 0.07, "orientation": {"z_axis": [0, 1, 0]}},
+        "cl": {"type": "hydraulic_chamber", "volume": 9e-5, "bulk_modulus": 7e8, "pressure": 1.2e6},
+        "cr": {"type": "hydraulic_chamber", "volume": 8e-5, "bulk_modulus": 7e8, "pressure": 0.6e6}},
 }
 
 

@@ -11,7 +11,9 @@ their signed area A_k (positive on the side that extension enlarges) and length 
 The chamber computes the piston flows itself from the cylinders' bodies, which it declares
 (``Packed.extra_bodies``: a chamber between two cylinders spans four bodies), and reads the pressures
 of the chambers it is joined to (``Packed.reads``); the cylinders read its pressure. Up to 4 piston
-sides and 4 orifices a chamber.
+sides and 4 orifices a chamber. A chamber named as ``left`` or ``right`` by a rotary valve
+(``hydraulic_valve``) also takes the valve's two orifices on it (from the supply, to the tank): it
+declares the valve's bodies and reads the supply pressure (one valve a chamber).
 
 Energy: a sealed chamber stores U = B V (exp(p/B) - 1 - p/B) (about p^2 V / (2 B) while p << B), the
 work the pistons did on the oil; dU/dt = -p dV/dt exactly.
@@ -27,6 +29,7 @@ from pydantic import BeforeValidator, Field, model_validator
 
 from judder.elements._geom import line
 from judder.elements.base import IP_OUT, IP_STATE, N_COMMON, Family, Packed
+from judder.elements.hydraulic_valve import VALVE, node_outflow, valve_row, valves_on
 from judder.errors import ModelError
 from judder.model.quantity import Q
 from judder.model.schema import GROUND, Strict
@@ -34,6 +37,10 @@ from judder.model.schema import GROUND, Strict
 MAX_PISTONS = 4
 MAX_ORIFICES = 4
 TYPICAL_PRESSURE = 1e6       # Pa: the finite-difference step and Newton scale of p follow it
+# a valve port after the orifices: ip [side (0 none, +1 left, -1 right), body i, body j, supply read],
+# fp the valve's row
+IP_VALVE = 2 + 2 * MAX_PISTONS + MAX_ORIFICES
+FP_VALVE = 4 + 8 * MAX_PISTONS + MAX_ORIFICES
 
 
 def _in_unit(unit: str):
@@ -130,11 +137,26 @@ def pack(spec: HydraulicChamberSpec, ctx) -> Packed:
         slots += [2 + 2 * k, 3 + 2 * k]
     fp += [0.0] * (8 * (MAX_PISTONS - len(pistons)))
     fp += [g for _, g in orifices] + [0.0] * (MAX_ORIFICES - len(orifices))
+    reads = [f"{o}.pressure" for o, _ in orifices]
+    read_slots = [2 + 2 * MAX_PISTONS + k for k in range(len(orifices))]
+    ports = [(v, vs, port) for v, vs, port in valves_on(name, ctx.model) if port != "supply"]
+    if len(ports) > 1:
+        raise ModelError(f"{len(ports)} valve ports on this chamber; at most one", field=f"elements.{name}")
+    if ports:
+        vname, v, port = ports[0]
+        ip += [1 if port == "left" else -1, 0, 0, 0]
+        fp += valve_row(vname, v, ctx)
+        bodies += [v.i, v.j]
+        slots += [IP_VALVE + 1, IP_VALVE + 2]
+        reads.append(f"{v.supply}.pressure")
+        read_slots.append(IP_VALVE + 3)
+    else:
+        ip += [0, 0, 0, 0]
+        fp += [0.0] * VALVE.size
     p0 = spec.tank_pressure if spec.pressure is None else spec.pressure
     return Packed(ip=ip, fp=fp, n_states=1, state_names=["pressure"], y0=[p0], state_units=["Pa"],
                   state_typical=[TYPICAL_PRESSURE], extra_bodies=bodies, body_slots=slots,
-                  reads=[f"{o}.pressure" for o, _ in orifices],
-                  read_slots=[2 + 2 * MAX_PISTONS + k for k in range(len(orifices))], connects=False,
+                  reads=reads, read_slots=read_slots, connects=False,
                   outputs=["pressure", "volume", "piston_flow", "outflow"],
                   output_units=["Pa", "m^3", "m^3/s", "m^3/s"])
 
@@ -162,6 +184,10 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         os_ = N_COMMON + 2 + 2 * MAX_PISTONS
         for c in range(ip[e, N_COMMON + 1]):
             q += f[og + c] * (p - y[ip[e, os_ + c]])
+        side = ip[e, N_COMMON + IP_VALVE]
+        if side != 0:
+            q += node_outflow(kin, ip[e, N_COMMON + IP_VALVE + 1], ip[e, N_COMMON + IP_VALVE + 2], fp, e,
+                              FP_VALVE, side, p, y[ip[e, N_COMMON + IP_VALVE + 3]])
         # a chamber emptied by its pistons is outside the model; keep the rate finite
         Vs = max(V, 1e-3 * f[0])
         ydot[k] = f[1] / Vs * (-dV - q)
@@ -173,5 +199,4 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="hydraulic_chamber", tags=("hydraulic_chamber",), schema=HydraulicChamberSpec,
-                kernel=kernel, pack=pack, n_ip=2 + 2 * MAX_PISTONS + MAX_ORIFICES,
-                n_fp=4 + 8 * MAX_PISTONS + MAX_ORIFICES, doc=__doc__)
+                kernel=kernel, pack=pack, n_ip=IP_VALVE + 4, n_fp=FP_VALVE + VALVE.size, doc=__doc__)

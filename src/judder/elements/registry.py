@@ -25,6 +25,8 @@ _MODULES = [
     "judder.elements.aero",
     "judder.elements.hydraulic_chamber",
     "judder.elements.hydraulic_cylinder",
+    "judder.elements.hydraulic_valve",
+    "judder.elements.hydraulic_supply",
 ]
 
 
