@@ -44,6 +44,7 @@ _GROUPS = [
     "judder.demo",
     "judder.vehicle.cli",
     "judder.maneuvers.cli",
+    "judder.rigs.steering_cli",
 ]
 
 
