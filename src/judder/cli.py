@@ -45,6 +45,7 @@ _GROUPS = [
     "judder.vehicle.cli",
     "judder.maneuvers.cli",
     "judder.measurement.cli",
+    "judder.rigs.steering_cli",
 ]
 
 
