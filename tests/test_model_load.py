@@ -111,7 +111,7 @@ def test_property_file_resolved_relative_to_model(tmp_path):
         parameters: {curve: {file: ../curves/damper.csv}}
         bodies: {b: {mass: 1, inertia: [1, 1, 1], com: [0, 0, 0]}}
         """)
-    m = load_model(p)
+    m = load_model(p, allow_outside=True)      # ../curves lies outside the model's folder tree
     assert m.parameters["curve"] == str(csv.resolve())
     t = read_table(m.parameters["curve"])
     assert t.names == ["velocity", "force"]

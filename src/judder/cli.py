@@ -27,8 +27,16 @@ def _version_callback(value: bool) -> None:
 
 @app.callback()
 def _root(version: bool = typer.Option(False, "--version", callback=_version_callback, is_eager=True,
-                                       help="Print the version and exit.")) -> None:
+                                       help="Print the version and exit."),
+          allow_outside: bool = typer.Option(False, "--allow-outside", help="Let models read property "
+                                             "files and templates outside their folder tree (docs/limits.md).")
+          ) -> None:
     """judder: brake-judder and steering-vibration simulation."""
+    if allow_outside:   # every command and a study's workers load models through load_model
+        import os
+
+        from judder.model.properties import ALLOW_OUTSIDE_ENV
+        os.environ[ALLOW_OUTSIDE_ENV] = "1"
 
 
 from judder.console import emit  # noqa: E402,F401  (the groups import it from judder.console)

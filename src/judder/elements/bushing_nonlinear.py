@@ -113,11 +113,11 @@ class Direction(Strict):
         return _parameter_row(v) if isinstance(v, str) else v
 
 
-def _parameter_row(path: str) -> dict[str, float]:
+def _parameter_row(path: str, dimensions: dict[str, str] | None = None) -> dict[str, float]:
     from judder.errors import ModelError
     from judder.model.properties import read_table
     try:
-        t = read_table(path)
+        t = read_table(path, dimensions)
     except ModelError as exc:
         raise ValueError(f"{path}: {exc.reason}") from None
     n = len(t.columns[t.names[0]])
@@ -144,6 +144,12 @@ def _to_si_direction(d: str, raw: Any) -> Any:
     if isinstance(cv, dict) and isinstance(cv.get("x"), list) and isinstance(cv.get("f"), list):
         out["curve"] = {**cv, "x": [to_si(v, dm["x"], field=f"directions.{d}.curve.x") for v in cv["x"]],
                         "f": [to_si(v, dm["f"], field=f"directions.{d}.curve.f") for v in cv["f"]]}
+    # a parameter file's header units must have the direction's dimensions (k [N/m] or [N*m/rad])
+    if isinstance(out.get("bouc_wen"), str):
+        out["bouc_wen"] = _parameter_row(out["bouc_wen"], {"k": dm["k"]})
+    if isinstance(out.get("dynamic"), str):
+        out["dynamic"] = _parameter_row(out["dynamic"], {"a0": dm["k"], "a1": dm["c"], "b0": "dimensionless",
+                                                         "b1": "time"})
     bw = out.get("bouc_wen")
     if isinstance(bw, dict) and "k" in bw:
         out["bouc_wen"] = {**bw, "k": to_si(bw["k"], dm["k"], field=f"directions.{d}.bouc_wen.k")}

@@ -31,7 +31,7 @@ def curve_arrays(curve, x_dim: str, f_dim: str, where: str) -> tuple[np.ndarray,
         if len(names) < 2:
             raise ModelError("a curve table needs two columns (x, f)", file=curve, field=where)
         xn, fn = ("x", "f") if {"x", "f"} <= set(names) else (names[0], names[1])
-        x, f = t[xn], t[fn]
+        x, f = t.column(xn, x_dim, where), t.column(fn, f_dim, where)   # header units checked
     else:
         xs = curve["x"] if isinstance(curve, dict) else curve.x
         fs = curve["f"] if isinstance(curve, dict) else curve.f

@@ -1,4 +1,9 @@
-"""``judder validate``: load a model file, report what it contains or the first error."""
+"""``judder validate``: load a model file, report what it contains or the first error.
+
+Valid means a run will not fail on the model's content: besides the schema, ``validate`` packs the
+model as a run does (``compile_model``: every property file read by the element that uses it, curve
+tables and ``.tir`` files checked, units of the input signals and of the CSV columns), without the
+compiled code (no Numba compilation)."""
 
 from __future__ import annotations
 
@@ -9,12 +14,15 @@ from typing import Any
 import typer
 
 
-def validate(path: str | Path, overrides: dict[str, Any] | None = None) -> dict:
-    """Load and validate ``path`` (with ``overrides``); the summary of the model as a dict.
+def validate(path: str | Path, overrides: dict[str, Any] | None = None, *,
+             allow_outside: bool | None = None) -> dict:
+    """Load, validate and pack ``path`` (with ``overrides``); the summary of the model as a dict.
 
     Raises ModelError on bad input."""
+    from judder.mbs.compile import compile_model
     from judder.model.load import load_model, model_hash
-    m = load_model(path, overrides)
+    m = load_model(path, overrides, allow_outside=allow_outside)
+    compile_model(m, str(path))     # the packing stage of a run: reads and checks every property file
     types = Counter(e.type for e in m.elements.values())
     return {
         "file": str(path),
@@ -48,8 +56,10 @@ def register(app: typer.Typer) -> None:
         set_: list[str] = typer.Option(None, "--set", help="Override PATH=VALUE (repeatable), "
                                        "e.g. --set elements.spring.stiffness='26 N/mm'."),
         as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+        allow_outside: bool = typer.Option(False, "--allow-outside", help="Allow property files and "
+                                           "templates outside the model's folder tree (docs/limits.md)."),
     ) -> None:
         """Check a model file and print a summary (bodies, elements by type, inputs, sensors, DOF)."""
         from judder.model.overrides import parse_set
-        summary = validate(model, parse_set(set_))
+        summary = validate(model, parse_set(set_), allow_outside=allow_outside or None)
         emit(summary, as_json, _text(summary))

@@ -104,7 +104,14 @@ def model_parameters(doc: dict, smap: SourceMap, file: str | None) -> dict[str, 
 
 
 # --- finding templates ----------------------------------------------------------------------------
+class TemplateOutside(Exception):
+    """A template found outside the folders the model may read (``properties.confined``)."""
+
+
 def find_template(name: str, including: str | None) -> Path:
+    """The template file ``name`` next to ``including`` or in judder's templates; FileNotFoundError,
+    or TemplateOutside when it lies outside the model's folder tree (unless allowed)."""
+    from judder.model.properties import outside_reason
     base = Path(including).resolve().parent if including else Path.cwd()
     cands = [name] if name.endswith((".yaml", ".yml")) else [name + ".yaml", name]
     for c in cands:
@@ -112,7 +119,11 @@ def find_template(name: str, including: str | None) -> Path:
             p = d / c
             try:
                 if p.is_file():
-                    return p.resolve()
+                    p = p.resolve()
+                    why = outside_reason(p, "template")
+                    if why:
+                        raise TemplateOutside(why)
+                    return p
             except (OSError, ValueError):  # a NUL byte or an over-long name: not found
                 pass
     raise FileNotFoundError(name)
@@ -149,6 +160,8 @@ def _instantiate(doc, smap, file, stack, sub, spec) -> None:
     except FileNotFoundError:
         raise at(smap, path + ("template",), f"template {tname!r} not found next to the model or in "
                  "judder/data/templates", file) from None
+    except TemplateOutside as exc:
+        raise at(smap, path + ("template",), str(exc), file) from None
     if str(tfile) in stack:
         raise at(smap, path + ("template",), f"template {tname!r} includes itself", file)
     mirror = spec.get("mirror")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -78,16 +79,25 @@ class TireParameters:
         return dataclasses.replace(self, values=vals, p=_pack(vals, self.fittyp))
 
 
+_PLAIN_UNIT = re.compile(r"^[\w\s*/^.()%+\-]{1,40}$")
+
+
 def _unit_factor(unit: str, kind: str, *, path, line) -> float:
     from judder.units import check_unit_text, ureg
     text = _UNIT_ALIASES.get(unit.strip().lower(), unit.strip())
+    if not _PLAIN_UNIT.match(text):
+        raise ModelError("not a unit name", file=path, line=line, field=f"UNITS.{kind}")
     check_unit_text(text, file=path, field=f"UNITS.{kind}")
     try:
         q = ureg.Quantity(1.0, text)
-        return float(q.to(_SI[kind]).magnitude)
-    except Exception as exc:  # pint raises several types for unknown or incompatible units
-        raise ModelError(f"unit {unit!r} is not a {kind.lower()} unit ({exc})", file=path,
-                         line=line, field=f"UNITS.{kind}") from exc
+        f = float(q.to(_SI[kind]).magnitude)
+    except Exception:  # pint raises several types for unknown or incompatible units
+        raise ModelError(f"unit {unit!r} is not a {kind.lower()} unit", file=path,
+                         line=line, field=f"UNITS.{kind}") from None
+    if not (math.isfinite(f) and f > 0):
+        raise ModelError(f"unit {unit!r} has no finite positive factor to SI", file=path, line=line,
+                         field=f"UNITS.{kind}")
+    return f
 
 
 def _dim_factors(tir: TirFile) -> dict[str, float]:
@@ -98,7 +108,7 @@ def _dim_factors(tir: TirFile) -> dict[str, float]:
         if e is None:
             base[kind] = 1.0
         elif not isinstance(e.value, str):
-            raise ModelError(f"unit must be a quoted name, got {e.raw!r}", file=tir.path,
+            raise ModelError("the unit must be a quoted name", file=tir.path,
                              line=e.line, field=f"UNITS.{kind}")
         else:
             base[kind] = _unit_factor(e.value, kind, path=tir.path, line=e.line)
@@ -122,7 +132,7 @@ def _fittyp(tir: TirFile) -> int:
         raise ModelError("missing FITTYP (Magic Formula version) in [MODEL]", file=tir.path,
                          field="MODEL.FITTYP")
     if not isinstance(e.value, float):
-        raise ModelError(f"FITTYP must be a number, got {e.raw!r}", file=tir.path, line=e.line,
+        raise ModelError("FITTYP must be a number", file=tir.path, line=e.line,
                          field="MODEL.FITTYP")
     v = int(e.value)
     if v != e.value or v not in (6, 61, 62):
@@ -158,6 +168,9 @@ def _pack(values: dict[str, float], fittyp: int) -> np.ndarray:
 def build_parameters(tir: TirFile) -> TireParameters:
     """Turn a parsed file into SI ``TireParameters`` (checks types, required names, version)."""
     fittyp = _fittyp(tir)
+    if "UNITS" not in tir.blocks:   # without it every value would silently be taken as SI
+        raise ModelError("missing [UNITS] block (LENGTH, FORCE, ANGLE, MASS, TIME); a truncated file?",
+                         file=tir.path, field="UNITS")
     factors = _dim_factors(tir)
     values: dict[str, float] = {}
     found_in: dict[str, str] = {}
@@ -178,10 +191,13 @@ def build_parameters(tir: TirFile) -> TireParameters:
             if key in found_in and found_in[key] == L.BLOCK_OF[key]:
                 continue
             if not isinstance(e.value, float):
-                raise ModelError(f"expected a number for {key}, got {e.raw!r}", file=tir.path,
+                raise ModelError(f"expected a number for {key}, got text", file=tir.path,
                                  line=e.line, field=f"{scope}.{key}")
             dim = L.DIM_OF.get(key)
             values[key] = e.value * (factors[dim] if dim else 1.0)
+            if not math.isfinite(values[key]):   # finite in the file, not once in SI
+                raise ModelError(f"{key} is out of range once converted to SI", file=tir.path,
+                                 line=e.line, field=f"{scope}.{key}")
             found_in[key] = block
     required = L.REQUIRED_ALL + (L.REQUIRED_6X if fittyp in (61, 62) else ())
     for name in required:

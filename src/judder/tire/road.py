@@ -129,7 +129,7 @@ def _profile_points(road: ProfileRoad) -> tuple[np.ndarray, np.ndarray]:
         zn = next((n for n in ("z", "height", "h") if n in names), names[1] if len(names) > 1 else None)
         if zn is None:
             raise ModelError("road profile needs two columns (distance, height)", file=t.file)
-        x, z, src = t[xn], t[zn], t.file
+        x, z, src = t.column(xn, "length", "road.profile"), t.column(zn, "length", "road.profile"), t.file
     try:
         _check_axis(x, len(z), "road profile")
     except ValueError as exc:

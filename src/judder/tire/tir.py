@@ -12,10 +12,15 @@ Syntax handled (names are case-insensitive and stored upper-case):
 
 A block that appears twice is merged; a key given twice keeps the later value (both are recorded
 in ``TirFile.duplicates`` so a caller can warn). A table given twice is replaced by the later one.
+A number that is not finite (``1e400``, an overflow) is an error with its line and key.
+
+Errors name the file, the line and the key, and quote nothing else of the file (a model may point at
+any file: docs/limits.md).
 """
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +30,7 @@ import numpy as np
 from judder.errors import ModelError
 
 _KEY_RE = re.compile(r"^([A-Za-z_][A-Za-z0-9_\-.]*)\s*=\s*(.*)$")
+_BLOCK_RE = re.compile(r"^[A-Z0-9_][A-Z0-9_ \-.]{0,59}$")
 _NUM_RE = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eEdD][+-]?\d+)?$")
 
 
@@ -80,6 +86,17 @@ def _parse_number(text: str) -> float | None:
     return None
 
 
+def _finite(x: float, *, path, lineno: int, key: str | None) -> float:
+    if not math.isfinite(x):
+        raise ModelError("number out of range (not finite in double precision)", file=path, line=lineno,
+                         field=key)
+    return x
+
+
+def _key_name(key: str) -> str:
+    return key if len(key) <= 40 else key[:40] + "..."
+
+
 def _parse_value(text: str, *, path, lineno: int, key: str) -> float | str:
     t = text.strip()
     if not t:
@@ -88,16 +105,15 @@ def _parse_value(text: str, *, path, lineno: int, key: str) -> float | str:
         q = t[0]
         end = t.find(q, 1)
         if end < 0:
-            raise ModelError(f"unterminated string {t!r}", file=path, line=lineno, field=key)
+            raise ModelError("unterminated string (no closing quote)", file=path, line=lineno, field=key)
         if t[end + 1:].strip():
-            raise ModelError(f"unexpected text after string: {t[end + 1:].strip()!r}", file=path,
-                             line=lineno, field=key)
+            raise ModelError("unexpected text after the string", file=path, line=lineno, field=key)
         return t[1:end]
     num = _parse_number(t)
     if num is not None:
-        return num
+        return _finite(num, path=path, lineno=lineno, key=key)
     if len(t.split()) > 1:
-        raise ModelError(f"value {t!r} is neither a number nor a single word or quoted string",
+        raise ModelError("the value is neither a number nor a single word or quoted string",
                          file=path, line=lineno, field=key)
     return t  # a bare word, e.g. TYRESIDE = LEFT
 
@@ -129,11 +145,12 @@ def parse_tir_text(text: str, path: str | Path | None = None) -> TirFile:
         if line[0] == "[":
             close_table()
             if not line.endswith("]") or line.count("]") != 1:
-                raise ModelError(f"unterminated block header {line!r} (expected '[NAME]')",
-                                 file=path, line=lineno)
+                raise ModelError("unterminated block header (expected '[NAME]')", file=path, line=lineno)
             block = line[1:-1].strip().upper()
             if not block:
                 raise ModelError("empty block name '[]'", file=path, line=lineno)
+            if not _BLOCK_RE.match(block):
+                raise ModelError("a block name is letters, digits and _ (at most 60)", file=path, line=lineno)
             if block in tir.blocks:
                 tir.duplicates.append(f"block [{block}] again at line {lineno}")
             scope = block
@@ -142,18 +159,19 @@ def parse_tir_text(text: str, path: str | Path | None = None) -> TirFile:
         if line[0] == "(":
             close_table()
             if not line.endswith(")"):
-                raise ModelError(f"unterminated sub-block header {line!r} (expected '(NAME)')",
-                                 file=path, line=lineno)
+                raise ModelError("unterminated sub-block header (expected '(NAME)')", file=path, line=lineno)
             if block is None:
-                raise ModelError(f"sub-block {line} outside any [BLOCK]", file=path, line=lineno)
-            scope = f"{block}.{line[1:-1].strip().upper()}"
+                raise ModelError("sub-block outside any [BLOCK]", file=path, line=lineno)
+            sub = line[1:-1].strip().upper()
+            if not _BLOCK_RE.match(sub):
+                raise ModelError("a sub-block name is letters, digits and _ (at most 60)", file=path, line=lineno)
+            scope = f"{block}.{sub}"
             tir.blocks.setdefault(scope, {})
             continue
         if line[0] == "{":
             close_table()
             if not line.endswith("}"):
-                raise ModelError(f"unterminated table header {line!r} (expected '{{col col}}')",
-                                 file=path, line=lineno)
+                raise ModelError("unterminated table header (expected '{col col}')", file=path, line=lineno)
             if block is None:
                 raise ModelError("table header outside any [BLOCK]", file=path, line=lineno)
             cols = [c.lower() for c in line[1:-1].replace(",", " ").split()]
@@ -164,10 +182,9 @@ def parse_tir_text(text: str, path: str | Path | None = None) -> TirFile:
         m = _KEY_RE.match(line)
         if m:
             close_table()
+            key = _key_name(m.group(1).upper())
             if block is None:
-                raise ModelError(f"'{m.group(1)}' outside any [BLOCK]", file=path, line=lineno,
-                                 field=m.group(1).upper())
-            key = m.group(1).upper()
+                raise ModelError("a key outside any [BLOCK]", file=path, line=lineno, field=key)
             value = _parse_value(m.group(2), path=path, lineno=lineno, key=key)
             entries = tir.blocks[scope]
             if key in entries:
@@ -178,14 +195,14 @@ def parse_tir_text(text: str, path: str | Path | None = None) -> TirFile:
             nums = [_parse_number(t) for t in line.replace(",", " ").split()]
             if all(n is not None for n in nums):
                 if len(nums) != len(table["columns"]):
-                    raise ModelError(f"table row has {len(nums)} values, the header "
-                                     f"{{{' '.join(table['columns'])}}} has {len(table['columns'])}",
+                    raise ModelError(f"table row has {len(nums)} values, the header (line {table['line']}) "
+                                     f"has {len(table['columns'])}",
                                      file=path, line=lineno, field=table["scope"])
-                table["rows"].extend(nums)
+                table["rows"].extend(_finite(x, path=path, lineno=lineno, key=table["scope"]) for x in nums)
                 continue
-            raise ModelError(f"non-numeric value in table row {line!r}", file=path, line=lineno,
+            raise ModelError("non-numeric value in a table row", file=path, line=lineno,
                              field=table["scope"])
-        raise ModelError(f"line is neither '[BLOCK]', 'KEY = value' nor a table row: {line!r}",
+        raise ModelError("the line is neither '[BLOCK]', 'KEY = value' nor a table row",
                          file=path, line=lineno, field=scope)
     close_table()
     return tir
