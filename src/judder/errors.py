@@ -22,6 +22,9 @@ class ModelError(JudderError):
         self.field = field
         super().__init__(self.one_line())
 
+    def __str__(self) -> str:   # from the fields: a caller may add the file after construction
+        return self.one_line()
+
     def one_line(self) -> str:
         # "file:line: field: reason"; a description built in Python or a command option has no file
         parts = [f"{self.file}:{self.line}" if self.file and self.line is not None else self.file, self.field]

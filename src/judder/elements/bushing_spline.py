@@ -37,10 +37,12 @@ def curve_arrays(curve, x_dim: str, f_dim: str, where: str) -> tuple[np.ndarray,
         fs = curve["f"] if isinstance(curve, dict) else curve.f
         x = np.array([to_si(v, x_dim, field=where) for v in xs])
         f = np.array([to_si(v, f_dim, field=where) for v in fs])
+    src = curve if isinstance(curve, str) else None     # a table file: name it
     if len(x) != len(f) or len(x) < 2:
-        raise ModelError(f"curve needs x and f of equal length >= 2, got {len(x)} and {len(f)}", field=where)
+        raise ModelError(f"curve needs x and f of equal length >= 2, got {len(x)} and {len(f)}", file=src,
+                         field=where)
     if not np.all(np.diff(x) > 0):
-        raise ModelError("curve x values must be strictly increasing", field=where)
+        raise ModelError("curve x values must be strictly increasing", file=src, field=where)
     return np.asarray(x, float), np.asarray(f, float)
 
 

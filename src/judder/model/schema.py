@@ -74,9 +74,18 @@ def _inertia_matrix(v: Any) -> np.ndarray:
     return m
 
 
+# Plausible bodies (docs/limits.md): outside these a model is a typing error (1e-300 kg ran to
+# 1e293 m/s^2), not a vehicle; the integrator stops at the same position and speed bounds
+MASS_RANGE = (1e-6, 1e7)           # kg, exclusive: a 1 mg part to a 10 000 t load
+INERTIA_RANGE = (1e-12, 1e9)       # kg m^2, principal moments, exclusive
+POSITION_BOUND = 1e6               # m from the origin
+SPEED_BOUND = 1e4                  # m/s
+
+
 class Body(Strict):
     """A rigid body. ``com`` is the centre of mass in ground at the design pose; ``inertia`` is about the
-    centre of mass in the body axes (``orientation``, default aligned with ground)."""
+    centre of mass in the body axes (``orientation``, default aligned with ground). Mass, principal
+    moments, position and speed must lie in the plausible ranges above."""
     mass: Mass
     inertia: Any
     com: Point3
@@ -98,7 +107,25 @@ class Body(Strict):
     def _positive_mass(cls, m):
         if not m > 0:
             raise ValueError(f"mass must be positive, got {m} kg")
+        lo, hi = MASS_RANGE
+        if not lo < m < hi:
+            raise ValueError(f"mass {m:g} kg is outside the plausible range {lo:g} kg < mass < {hi:g} kg")
         return m
+
+    @field_validator("com")
+    @classmethod
+    def _plausible_position(cls, c):
+        if not float(np.linalg.norm(c)) <= POSITION_BOUND:
+            raise ValueError(f"centre of mass {float(np.linalg.norm(c)):g} m from the origin; at most "
+                             f"{POSITION_BOUND:g} m")
+        return c
+
+    @field_validator("velocity")
+    @classmethod
+    def _plausible_speed(cls, v):
+        if not float(np.linalg.norm(v)) <= SPEED_BOUND:
+            raise ValueError(f"speed {float(np.linalg.norm(v)):g} m/s; at most {SPEED_BOUND:g} m/s")
+        return v
 
     @field_validator("inertia")
     @classmethod
@@ -118,6 +145,10 @@ class Body(Strict):
         s = np.sort(ev)
         if s[2] > s[0] + s[1] + 1e-9 * s[2]:
             raise ValueError(f"principal moments {s.tolist()} violate the triangle inequality")
+        lo, hi = INERTIA_RANGE
+        if not (lo < s[0] and s[2] < hi):
+            raise ValueError(f"principal moments {s.tolist()} kg*m^2 outside the plausible range "
+                             f"{lo:g} < I < {hi:g} kg*m^2")
         return m.tolist()
 
     def inertia_matrix(self) -> np.ndarray:

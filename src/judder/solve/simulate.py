@@ -347,6 +347,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                        f"{opt.max_halvings} times" if stats[ST_STATUS] == 1 else "the state became non-finite")
                 raise SimulationError(f"{why} (largest residual in {cm.state_names[worst]})",
                                       time=t, element=elem)
+            _check_bounds(cm, t, yn)
             k = k1
             if bar is not None:
                 bar.update(task, completed=t - ts[0], t=t)
@@ -362,6 +363,25 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     d["compile_or_load_s"] = compile_s
     d["loop_wall_s"] = _time.perf_counter() - wall0
     return out, Y, d
+
+
+def _check_bounds(cm: CompiledModel, t: float, y: np.ndarray) -> None:
+    """Stop a run that diverges while staying finite (each chunk's last state): a body beyond
+    POSITION_BOUND from the origin or faster than SPEED_BOUND (judder.model.schema)."""
+    from judder.model.schema import POSITION_BOUND, SPEED_BOUND
+    nb = cm.nb
+    if nb == 0:
+        return
+    b13 = y[:13 * nb].reshape(nb, 13)
+    for cols, bound, what, unit in ((slice(0, 3), POSITION_BOUND, "position", "m"),
+                                    (slice(7, 10), SPEED_BOUND, "speed", "m/s")):
+        mag = np.linalg.norm(b13[:, cols], axis=1)
+        b = int(np.argmax(mag))
+        if mag[b] > bound:
+            i = 13 * b + cols.start
+            raise SimulationError(f"the model diverges: body {cm.body_names[b]} {what} {mag[b]:.3g} {unit}, "
+                                  f"beyond the plausible {bound:g} {unit}", time=t,
+                                  element=cm.culprit(t, y, i))
 
 
 def _run_reference(cm: CompiledModel, ts, y_start, method, opt: SolverOptions):
