@@ -5,6 +5,7 @@ import os
 import tempfile
 import textwrap
 
+import numpy as np
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -108,5 +109,88 @@ def test_mutated_text_raises_only_model_error(data):
             load_model(name)
         except ModelError as exc:
             assert exc.file == name
+    finally:
+        os.unlink(name)
+
+
+# --- property files: .tir and CSV (issue 17) -------------------------------------------------------
+TIR_TEXT = (example_path("quarter_car").parent.parent / "tires" / "PacejkaBook_Defaults.tir").read_text(
+    encoding="latin-1")
+TIR_BITS = ["", "[", "]", "(", ")", "{", "}", "=", "'", '"', "$", "!", "\n", "\r\n", "1e400", "-1D999", "nan",
+            "inf", "0", "-0.0", "1e-400", "\x00", "\xff\xfe", "[UNITS]\n", "LENGTH = 'furlong'\n",
+            "FITTYP = 62\n", "FNOMIN = 0\n", "{a b}\n1 2\n3\n", " x y z"]
+
+TIR_VALUES = ["1e400", "-1D999", "1e308", "-1e308", "1e-400", "0", "-1", "nan", "inf", "'x'", "'mm'", "abc", "6", "62"]
+
+
+def _write(data: bytes, suffix: str) -> str:
+    fd, name = tempfile.mkstemp(suffix=suffix)
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(data)
+    return name
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(data=st.data())
+def test_mutated_tir_files_raise_only_model_error(data):
+    from judder.tire.params import load_tir
+    text = TIR_TEXT
+    if data.draw(st.booleans()):                     # truncated anywhere
+        text = text[:data.draw(st.integers(0, len(text)))]
+    for _ in range(data.draw(st.integers(0, 4))):
+        i = data.draw(st.integers(0, len(text)))
+        j = min(len(text), i + data.draw(st.integers(0, 30)))
+        text = text[:i] + data.draw(st.sampled_from(TIR_BITS)) + text[j:]
+    lines = text.splitlines(keepends=True)
+    keyed = [k for k, ln in enumerate(lines) if "=" in ln]
+    for _ in range(data.draw(st.integers(0, 3)) if keyed else 0):   # a value replaced, the line kept
+        k = data.draw(st.sampled_from(keyed))
+        lines[k] = lines[k].split("=")[0] + "= " + data.draw(st.sampled_from(TIR_VALUES)) + "\n"
+    text = "".join(lines)
+    name = _write(text.encode("latin-1"), ".tir")
+    try:
+        P = load_tir(name)
+    except ModelError as exc:
+        assert exc.file == name and exc.reason
+    else:   # what is read is finite: no NaN forces from a file that loads
+        assert all(np.isfinite(v) for v in P.values.values())
+    finally:
+        os.unlink(name)
+
+
+CSV_UNITS = ["mm", "m", "N", "kN", "s", "deg", "N*m", "furlong", "9**9**9 kg", "", "m/s", "%", "kg!", "1e400 m"]
+cells = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr), st.integers(-10**6, 10**6).map(str),
+                  st.sampled_from(["", " ", "x", "nan", "-inf", "1e400", "1,2", '"', "#"]), st.text(max_size=6))
+
+
+@st.composite
+def csv_texts(draw):
+    ncol = draw(st.integers(0, 3))
+    names = draw(st.lists(st.sampled_from(["x", "f", "deflection", "force", "", "x"]), min_size=ncol,
+                          max_size=ncol))
+    header = ",".join(n + (f" [{u}]" if (u := draw(st.sampled_from(CSV_UNITS))) else "") for n in names)
+    rows = draw(st.lists(st.lists(cells, min_size=max(ncol - 1, 0), max_size=ncol + 1), max_size=6))
+    text = header + "\n" + "".join(",".join(r) + "\n" for r in rows)
+    if draw(st.booleans()):
+        i = draw(st.integers(0, len(text)))
+        text = text[:i] + draw(st.sampled_from(["\x00", "\n", ",", "[", "]", "#", ""])) + text[i:]
+    return text.encode("utf-8") if draw(st.integers(0, 9)) else b"\x89PNG\r\n\x1a\n" + text.encode()
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=csv_texts())
+def test_csv_property_files_raise_only_model_error(data):
+    from judder.elements.bushing_spline import curve_arrays
+    from judder.model.properties import read_table
+    name = _write(data, ".csv")
+    try:
+        t = read_table(name)
+        assert all(np.all(np.isfinite(c)) for c in t.columns.values())
+        x, f = curve_arrays(name, "length", "force", "elements.b.directions.x.curve")
+        assert np.all(np.isfinite(x)) and np.all(np.isfinite(f)) and np.all(np.diff(x) > 0) and len(x) >= 2
+    except ModelError as exc:
+        assert exc.reason
+        str(exc)
     finally:
         os.unlink(name)
