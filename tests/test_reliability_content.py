@@ -241,3 +241,11 @@ def test_errors_quote_no_file_content(tmp_path):
         assert ei.value.line is not None, str(ei.value)
         if start != "LENGTH" or "!" in bad:     # a plain unit name may be quoted back (docs/limits.md)
             assert secret not in str(ei.value), str(ei.value)
+
+
+def test_pint_cache_of_pickles_can_be_turned_off():
+    import os
+    code = "from judder.units import registry; print(getattr(registry(), '_diskcache', None) is None)"
+    env = dict(os.environ, JUDDER_PINT_CACHE="0")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    assert r.stdout.strip() == "True", r.stderr
