@@ -101,8 +101,12 @@ def _check_element_paths(model, smap: SourceMap, file: str | None) -> None:
     """An element may also name a file by a plain string (``tir: tyres/x.tir``, read from the working
     directory): such a string that names an existing file is held to the same folders as a
     ``{file: ...}`` reference (step 8)."""
+    from judder.model.templates import NON_REF_KEYS, REF_KEYS
+    names = REF_KEYS | NON_REF_KEYS            # body, input, type... names: never files
     for ename, spec in model.elements.items():
         for loc, v in _strings(spec.model_dump(mode="json"), ("elements", ename)):
+            if loc[-1] in names:
+                continue
             try:
                 p = Path(v).resolve()
                 if not (len(v) < 4096 and p.is_file()):
