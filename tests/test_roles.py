@@ -33,7 +33,8 @@ def test_default_car_roles():
 
 
 def _copy_car(tmp_path: Path) -> Path:
-    """A copy of the default car's folder, with the tyre files where its templates look for them."""
+    """A copy of the default car's folder, with the tyre files where its templates look for them
+    (../../tires: outside the car's folder, so loading it needs allow_outside=True)."""
     d = tmp_path / "data" / "vehicles" / "car"
     shutil.copytree(CAR_DIR, d)
     shutil.copytree(CAR_DIR.parent.parent / "tires", tmp_path / "data" / "tires")
@@ -57,7 +58,7 @@ def _renamed_car(tmp_path: Path) -> Path:
 def test_a_renamed_car_gets_its_brake_torque_variation_by_role(tmp_path):
     """Before roles the judder maneuver found the front brakes by 'front' in their names and the side
     by 'left'/'_fl': with other names it found no front brake at all."""
-    model = load_model(_renamed_car(tmp_path))
+    model = load_model(_renamed_car(tmp_path), allow_outside=True)
     view = VehicleView(model)
     m = judder_braking()
     prepared = m.prepare(model, view)
@@ -111,10 +112,10 @@ def test_template_role_errors_name_the_template(tmp_path):
     t = d / "mcpherson.yaml"
     t.write_text(t.read_text().replace("steering_link: tie_rod,", "steering_link: tie_rood,"))
     with pytest.raises(ModelError) as exc:
-        load_model(d / "compact_car.yaml")
+        load_model(d / "compact_car.yaml", allow_outside=True)
     assert exc.value.file.endswith("mcpherson.yaml") and "tie_rood" in str(exc.value)
     c = d / "compact_car.yaml"
     t.write_text((CAR_DIR / "mcpherson.yaml").read_text())
     c.write_text(c.read_text().replace("    axle: front\n", "    axle: middle\n", 1))
     with pytest.raises(ModelError, match="axle"):
-        load_model(c)
+        load_model(c, allow_outside=True)
