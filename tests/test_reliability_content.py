@@ -61,7 +61,7 @@ def test_validate_reads_property_file_contents(tmp_path):
     tir_text = TIR.read_bytes()
     bad_curves = {"binary": b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", "nan": CURVE.replace("2000\n", "nan\n", 1),
                   "non-monotone": CURVE.replace("\n0,0\n", "\n-3,0\n"), "one-row": "deflection [mm],force [N]\n0,0\n"}
-    for what, text in bad_curves.items():
+    for text in bad_curves.values():
         (tmp_path / "curve.csv").write_bytes(text if isinstance(text, bytes) else text.encode())
         _one_error(judder("validate", good), "curve.csv")
     (tmp_path / "curve.csv").write_text(CURVE)

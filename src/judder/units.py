@@ -32,11 +32,12 @@ if TYPE_CHECKING:
 @functools.lru_cache(maxsize=None)
 def registry() -> pint.UnitRegistry:
     """The unit registry, made on first use."""
-    import pint
     # pint's parsed definitions cached on disk (keyed by their content): 0.06 s instead of 0.3 s to
     # start every process (a study worker, a CLI call); without a writable cache, parse as usual.
     # The cache holds pickles (docs/limits.md): JUDDER_PINT_CACHE=0 turns it off
     import os
+
+    import pint
     if os.environ.get("JUDDER_PINT_CACHE", "").strip().lower() in ("0", "false", "no", "off"):
         return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     try:

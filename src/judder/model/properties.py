@@ -39,7 +39,6 @@ from judder.errors import ModelError
 from judder.model.errors import at
 from judder.model.yamlio import Loc, SourceMap
 
-
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 ALLOW_OUTSIDE_ENV = "JUDDER_ALLOW_OUTSIDE"
 # folders the files of the model being loaded must lie in (None: anywhere); set by ``confined``
