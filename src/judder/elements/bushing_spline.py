@@ -31,16 +31,18 @@ def curve_arrays(curve, x_dim: str, f_dim: str, where: str) -> tuple[np.ndarray,
         if len(names) < 2:
             raise ModelError("a curve table needs two columns (x, f)", file=curve, field=where)
         xn, fn = ("x", "f") if {"x", "f"} <= set(names) else (names[0], names[1])
-        x, f = t[xn], t[fn]
+        x, f = t.column(xn, x_dim, where), t.column(fn, f_dim, where)   # header units checked
     else:
         xs = curve["x"] if isinstance(curve, dict) else curve.x
         fs = curve["f"] if isinstance(curve, dict) else curve.f
         x = np.array([to_si(v, x_dim, field=where) for v in xs])
         f = np.array([to_si(v, f_dim, field=where) for v in fs])
+    src = curve if isinstance(curve, str) else None     # a table file: name it
     if len(x) != len(f) or len(x) < 2:
-        raise ModelError(f"curve needs x and f of equal length >= 2, got {len(x)} and {len(f)}", field=where)
+        raise ModelError(f"curve needs x and f of equal length >= 2, got {len(x)} and {len(f)}", file=src,
+                         field=where)
     if not np.all(np.diff(x) > 0):
-        raise ModelError("curve x values must be strictly increasing", field=where)
+        raise ModelError("curve x values must be strictly increasing", file=src, field=where)
     return np.asarray(x, float), np.asarray(f, float)
 
 
