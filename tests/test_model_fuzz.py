@@ -194,3 +194,41 @@ def test_csv_property_files_raise_only_model_error(data):
         str(exc)
     finally:
         os.unlink(name)
+
+
+# --- study files (issue 17) -------------------------------------------------------------------------
+STUDY_DIR = example_path("quarter_car").parent.parent / "studies"
+STUDY_BITS = ["", ":", "-", "[", "{", "\t", "  ", "'", "&a", "*a", "!!python/object:os.system", "\n", "x: 1\n",
+              "1e400", "-1", "nan", "ccd", "maneuver: nowhere\n", "kg", "999999999"]
+
+
+@settings(max_examples=int(os.environ.get("JUDDER_FUZZ_EXAMPLES", 120)), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(data=st.data())
+def test_mutated_study_files_raise_only_model_or_study_errors(data):
+    """A damaged study file is refused with a ModelError or StudyError naming the file, whether the
+    damage is in its YAML, its factors, its design or (for a maneuver study) its maneuver and
+    responses; nothing is run and no other exception escapes."""
+    from judder.doe.study import Study
+    from judder.errors import StudyError
+    name = data.draw(st.sampled_from(["paper_j_car.yaml", "paper_j_standin.yaml", "paper_j_car_screen.yaml"]))
+    text = (STUDY_DIR / name).read_text()
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(0, len(text)))
+        j = min(len(text), i + data.draw(st.integers(0, 20)))
+        text = text[:i] + data.draw(st.sampled_from(STUDY_BITS)) + text[j:]
+    d = tempfile.mkdtemp()
+    path = os.path.join(d, name)
+    try:
+        with open(path, "w") as fh:
+            fh.write(text)
+        try:
+            s = Study.from_yaml(path)
+            s.build_design()
+            if s.spec.maneuver is not None:
+                s.evaluator()
+        except (ModelError, StudyError) as exc:
+            assert str(exc)
+    finally:
+        import shutil
+        shutil.rmtree(d, ignore_errors=True)

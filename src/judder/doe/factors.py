@@ -95,6 +95,12 @@ class Factor:
             self.dimension = "angle"
             if self.unit is None:
                 self.unit = "deg"
+        from judder.model.suggest import did_you_mean
+        from judder.units import SI_UNITS
+        for key in ("dimension", "base_dimension"):
+            d = getattr(self, key)
+            if d is not None and d not in SI_UNITS:
+                raise ModelError(f"unknown dimension {d!r}" + did_you_mean(str(d), SI_UNITS), field=f"{where}.{key}")
         if self.unit is not None:
             self._si_per_unit = to_si(f"1 {self.unit}", self.dimension, field=f"{where}.unit")
         if self.transform in ("scale", "shore"):
