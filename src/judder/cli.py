@@ -15,7 +15,7 @@ import typer
 from judder import __version__
 from judder.errors import Interrupted, JudderError, ModelError, SimulationError, StudyError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="judder: brake-judder and steering-vibration simulation.")
 
 
