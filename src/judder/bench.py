@@ -276,11 +276,14 @@ def bench_tire(n: int = 200000, repeats: int = 5) -> dict:
             "cpu_median_ns_per_evaluation": cpu_median, "version": version, "evaluations": n, "repeats": repeats}
 
 
-def bench_judder(v_end_kmh: float = 70.0) -> dict:
+def bench_judder(v_end_kmh: float = 70.0, overrides: dict | None = None, model=None) -> dict:
+    """The judder run on ``model`` (default: the shipped car) with model ``overrides`` (e.g.
+    ``{"parameters.steering_type": "hydraulic"}``)."""
     from judder.maneuvers.base import run_maneuver
     from judder.maneuvers.judder_braking import judder_braking
     t0 = time.perf_counter()
-    run = run_maneuver(judder_braking(speed_end=f"{v_end_kmh} km/h"), progress=False)
+    run = run_maneuver(judder_braking(speed_end=f"{v_end_kmh} km/h"), model, overrides=overrides or None,
+                       progress=False)
     res, cm = run.result, run.cm
     total = time.perf_counter() - t0
     st = res.metadata["stats"]
@@ -452,10 +455,14 @@ def register(app: typer.Typer) -> None:
 
     @bench.command("judder")
     def judder_cmd(v_end_kmh: float = typer.Option(70.0, "--v-end", help="End speed [km/h] (70: the full run)."),
+                   model: Path = typer.Option(None, "--model", help="Model file (default: the shipped car)."),
+                   set_: list[str] = typer.Option(None, "--set", help="Model override PATH=VALUE (repeatable), "
+                                                  "e.g. parameters.steering_type=hydraulic."),
                    as_json: bool = typer.Option(False, "--json")):
         """The judder braking maneuver on the default car: wall time and real-time factor (the
         first-run compile and the pre-roll are reported apart)."""
-        res = bench_judder(v_end_kmh)
+        from judder.model.overrides import parse_set
+        res = bench_judder(v_end_kmh, parse_set(set_), model)
         emit(res, as_json, f"judder braking 180 -> {v_end_kmh:.0f} km/h: {res['simulated_s']:.2f} s simulated in "
                            f"{res['loop_wall_s']:.2f} s (real-time factor {res['real_time_factor']:.2f}); "
                            f"set-up (load, compile or cache, statics, pre-roll) {res['setup_s']:.2f} s")
