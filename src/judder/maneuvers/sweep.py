@@ -129,6 +129,21 @@ class SweepManeuver(Maneuver):
     def responses(self, result, view) -> dict:
         return super().responses(result, view) if self.response_specs else {}
 
+    def report(self, run, out, note: str | None = None) -> dict:
+        """The Result, ``summary.json`` (per output: peak, linear peak, coherent share, median
+        difference) and ``sweep.png`` (|H| against the linear FRF, coherence) in the folder ``out``."""
+        import json
+        from pathlib import Path
+
+        from judder.io import write_text
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        sr = analyse_sweep(run)
+        sr.result.save(out / "result.parquet")
+        summary = {"maneuver": self.describe(), **sr.summary, "figure": str(sweep_figure(sr, out / "sweep.png"))}
+        write_text(out / "summary.json", json.dumps(summary, indent=2, default=float))
+        return summary
+
 
 def run_sweep(model, sweep: Sweep, overrides: dict | None = None, file: str | None = None) -> SweepResult:
     """Run ``sweep`` on ``model`` (a Model, or a path to a model file) and estimate its FRFs."""
