@@ -11,7 +11,7 @@ from judder.maneuvers.files import load_maneuver, maneuver_types, shipped_maneuv
 
 
 @pytest.mark.parametrize("name", sorted(shipped_maneuvers()))
-def test_shipped_maneuver_runs_and_records_its_responses(name):
+def test_shipped_maneuver_runs_and_records_its_responses(name, tmp_path):
     first = load_maneuver(name)
     m = load_maneuver(name, {f"maneuver.{k}": v for k, v in type(first).quick.items()})
     assert type(first).quick, f"maneuver type {first.type} needs `quick` settings for this test"
@@ -22,6 +22,9 @@ def test_shipped_maneuver_runs_and_records_its_responses(name):
     assert md["maneuver"]["type"] == m.type and md["maneuver"]["file"].endswith(f"{name}.yaml")
     assert {"load_s", "prepare_s", "compile_s", "statics_s"} <= set(md["setup_timings"])
     assert run.result.t[-1] > run.result.t[0]
+    summary = m.report(run, tmp_path / "report")          # every maneuver writes its report
+    assert (tmp_path / "report" / "summary.json").is_file() and (tmp_path / "report" / "result.parquet").is_file()
+    assert summary
 
 
 def test_every_type_has_a_shipped_file():

@@ -56,6 +56,17 @@ def _peaks(res, ch, n=3):
     return [{"frequency_hz": float(r.frequency), "amplitude": float(r.amplitude)} for r in tab.itertuples()]
 
 
+REVS = 8              # wheel turns per order-cut window
+
+
+def _turns(res, ps: PathSensors) -> float:
+    """Wheel turns in the run (0 without a wheel-angle channel): order cuts need REVS of them."""
+    if ps.wheel_angle not in res.channels:
+        return 0.0
+    th = res[ps.wheel_angle]
+    return float(abs(th[-1] - th[0]) / (2 * np.pi))
+
+
 def analyse(res, ps: PathSensors | None = None) -> dict:
     """Numbers of the run: RMS per sensor (mean removed), peak frequencies, RMS in speed bins,
     order-1 and order-2 amplitudes at their maxima."""
@@ -79,8 +90,8 @@ def analyse(res, ps: PathSensors | None = None) -> dict:
         d = {"channel": ch, "unit": res.unit(ch), "rms": rms_of(res, ch, detrend="constant"),
              "peaks": _peaks(res, ch), "rms_by_speed_kmh": dict(zip([f"{c * KMH:.0f}" for c in bins.centres],
                                                                      [float(x) for x in bins.rms]))}
-        if ps.wheel_angle in res.channels:
-            cuts = order_cuts_of(res, ch, angle=ps.wheel_angle, ref=ps.speed, orders=(1, 2), revs=8, weight="hann")
+        if _turns(res, ps) > 2 * REVS:      # a short run (a quick check) has no order cuts
+            cuts = order_cuts_of(res, ch, angle=ps.wheel_angle, ref=ps.speed, orders=(1, 2), revs=REVS, weight="hann")
             for k, n in enumerate(cuts.orders):
                 a = cuts.amplitude[:, k]
                 i = int(np.argmax(a))
@@ -104,12 +115,12 @@ def figures(res, out: Path, ps: PathSensors | None = None) -> dict:
             spec[label] = amplitude_spectrum_of(res, ch, df=0.25)
     figs["spectra"] = fg.spectra(spec, out / "spectra.png", ylabel="amplitude [m/s^2 peak]", xlim=(0, 80))
     target = ps.sensors[ps.target]
-    if ps.wheel_angle in res.channels and target in res.channels:
+    if _turns(res, ps) > 2 * REVS and target in res.channels:
         wf = waterfall_of(res, target, angle=ps.wheel_angle, ref=ps.speed, df=1.0)
         wf.ref = wf.ref * KMH
         figs["waterfall"] = fg.waterfall(wf, out / "waterfall.png", orders=(1, 2), ylabel="vehicle speed [km/h]",
                                          fmax=80, unit="m/s^2", title="steering wheel: waterfall")
-        cuts = order_cuts_of(res, target, angle=ps.wheel_angle, ref=ps.speed, orders=(1, 2), revs=8, weight="hann")
+        cuts = order_cuts_of(res, target, angle=ps.wheel_angle, ref=ps.speed, orders=(1, 2), revs=REVS, weight="hann")
         cuts.ref = cuts.ref * KMH
         figs["orders"] = fg.order_cuts(cuts, out / "order_cuts.png", xlabel="vehicle speed [km/h]",
                                        unit="m/s^2", title="steering wheel: order cuts")
@@ -201,7 +212,9 @@ def _pathway(run, ps: PathSensors, out: Path) -> dict:
     from judder.maneuvers.btv_paths import btv_paths
     target = analyse(run.result, ps)["sensors"].get(ps.target, {})
     s = run.maneuver.settings
-    lo, hi = s.speed_end * KMH + 5.0, s.speed_start * KMH - 5.0
+    # 5 km/h inside the run's speeds (a quarter of the range for a short run)
+    margin = min(5.0, 0.25 * (s.speed_start - s.speed_end) * KMH)
+    lo, hi = s.speed_end * KMH + margin, s.speed_start * KMH - margin
     speed = float(np.clip(target.get("order1_max", {}).get("speed_kmh", 100.0), lo, hi))
     pa, info = btv_paths(speed, ps.sensors[ps.target], maneuver=run.maneuver, model=run.file or run.model,
                          overrides=run.overrides or None)
