@@ -22,9 +22,15 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-import pyDOE3
 
 from judder.errors import ModelError
+
+
+def _pydoe():
+    """pyDOE3, imported on the first design that needs it (about 1 s to import: not for --help)."""
+    import pyDOE3
+
+    return pyDOE3
 
 
 def _names(factors) -> list[str]:
@@ -132,9 +138,9 @@ def fractional_factorial(factors, generators: str | None = None, resolution: int
     names = _names(factors)
     try:
         if generators:
-            x = pyDOE3.fracfact(generators)
+            x = _pydoe().fracfact(generators)
         elif resolution:
-            x = pyDOE3.fracfact_by_res(len(names), resolution)
+            x = _pydoe().fracfact_by_res(len(names), resolution)
         else:
             raise ModelError("a fractional factorial needs generators or a resolution")
     except ValueError as exc:
@@ -154,7 +160,7 @@ def fractional_factorial(factors, generators: str | None = None, resolution: int
 
 def plackett_burman(factors) -> Design:
     names = _names(factors)
-    x = pyDOE3.pbdesign(len(names))
+    x = _pydoe().pbdesign(len(names))
     return Design(
         "plackett_burman",
         x,
@@ -190,7 +196,7 @@ def central_composite(
         raise ModelError("a central composite design needs at least two factors")
     if center < 0:
         raise ModelError("the number of centre points cannot be negative")
-    cube = pyDOE3.fracfact(generators) if generators else _two_level_full(k)
+    cube = _pydoe().fracfact(generators) if generators else _two_level_full(k)
     if cube.shape[1] != k:
         raise ModelError(f"generators give {cube.shape[1]} columns for {k} factors")
     nf = len(cube)
@@ -246,7 +252,7 @@ def box_behnken(factors, center: int = 1) -> Design:
     names = _names(factors)
     if len(names) < 3:
         raise ModelError("a Box-Behnken design needs at least three factors")
-    edges = pyDOE3.bbdesign(len(names), center=1)
+    edges = _pydoe().bbdesign(len(names), center=1)
     edges = edges[np.any(edges != 0, axis=1)]  # our own centre count, whatever pyDOE3's default
     x = np.vstack([edges, np.zeros((max(center, 0), len(names)))])
     types = ["centre" if not np.any(r) else "edge" for r in x]
@@ -262,7 +268,7 @@ def box_behnken(factors, center: int = 1) -> Design:
 def latin_hypercube(factors, n_runs: int, seed: int = 0, criterion: str | None = "maximin") -> Design:
     """Latin hypercube in the coded cube [-1, 1]^k, reproducible with ``seed``."""
     names = _names(factors)
-    u = pyDOE3.lhs(len(names), samples=n_runs, criterion=criterion, seed=seed)
+    u = _pydoe().lhs(len(names), samples=n_runs, criterion=criterion, seed=seed)
     return Design(
         "latin_hypercube",
         2.0 * u - 1.0,

@@ -272,8 +272,10 @@ def _run_dask(evaluator, tasks, finish, scheduler: str) -> None:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed
-    except ImportError:  # pragma: no cover - dask is a dependency
-        raise StudyError("the Dask backend needs the 'distributed' package") from None
+    except ImportError:  # an optional extra since issue 21
+        raise StudyError(
+            "a Dask scheduler needs the 'distributed' package: pip install 'judder[dask]' (or run without --scheduler)"
+        ) from None
     try:
         client = Client(scheduler, timeout="15s")
     except (OSError, TimeoutError) as exc:

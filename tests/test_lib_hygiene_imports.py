@@ -1,0 +1,56 @@
+"""Issue 21 item 7: the heavy libraries load only for the commands that use them."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+# not "dask": pint imports dask.base (about 0.06 s) whenever dask is installed, which the test extra
+# does; a default install without judder[dask] has none of it
+HEAVY = ("statsmodels", "asammdf", "pyDOE3", "distributed", "matplotlib")
+CAR = Path(__file__).resolve().parents[1] / "src/judder/data/vehicles/compact_car/compact_car.yaml"
+
+# runs the CLI in a fresh interpreter, then prints which heavy packages it left in sys.modules
+_PROBE = """
+import sys
+sys.argv = ["judder"] + sys.argv[1:]
+from judder.cli import main
+try:
+    main()
+except SystemExit:
+    pass
+print("LOADED", *sorted(m for m in {heavy!r} if m in sys.modules))
+"""
+
+
+def _loaded(*args: str) -> list[str]:
+    out = subprocess.run(
+        [sys.executable, "-c", _PROBE.format(heavy=HEAVY), *args], capture_output=True, text=True, timeout=300
+    )
+    line = [ln for ln in out.stdout.splitlines() if ln.startswith("LOADED")]
+    assert line, out.stdout + out.stderr
+    return line[-1].split()[1:]
+
+
+@pytest.mark.parametrize("args", [("--help",), ("validate", str(CAR)), ("study", "--help")])
+def test_light_commands_do_not_import_heavy_libraries(args):
+    assert _loaded(*args) == []
+
+
+def test_design_module_imports_pydoe3_only_when_a_design_needs_it():
+    code = (
+        "import sys, judder.doe.designs as d; a = 'pyDOE3' in sys.modules; "
+        "d.plackett_burman(['a', 'b', 'c']); print(a, 'pyDOE3' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert out.stdout.split() == ["False", "True"]
+
+
+def test_dask_backend_without_the_extra_names_it(monkeypatch):
+    from judder.doe import runner
+    from judder.errors import StudyError
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails as if not installed
+    with pytest.raises(StudyError, match=r"pip install 'judder\[dask\]'"):
+        runner._run_dask(None, [], None, "tcp://127.0.0.1:1")
