@@ -20,6 +20,7 @@ from pathlib import Path
 
 import judder
 from judder.elements.registry import families
+from judder.io import atomic_write
 
 _PKG = Path(judder.__file__).parent
 _TEMPLATES = [_PKG / "solve" / "newton.py", _PKG / "solve" / "kernels.py"]   # appended in this order
@@ -166,9 +167,8 @@ def compiled_module():
         print(f"judder: the cached module {path} was damaged; written again (JUDDER_CACHE_DIR sets where "
               "the cache lives)", file=sys.stderr)
     if damaged or not path.exists():
-        tmp = path.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_text(src, encoding="utf-8")
-        os.replace(tmp, path)
+        with atomic_write(path) as tmp:   # a unique temporary name: concurrent processes may both write
+            tmp.write_text(src, encoding="utf-8")
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod

@@ -7,13 +7,12 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from judder.errors import ModelError
+from judder.io import atomic_write
 from judder.tire.mf import evaluate
 from judder.tire.params import TireParameters, load_tir
 
@@ -87,17 +86,9 @@ def curve_summary(P: TireParameters, curves: dict) -> dict:
 
 
 def _save_atomic(fig, path: Path) -> None:
-    """Write a figure to a temporary name in the target directory, then rename it into place."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png.tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    """Write a figure through ``judder.io.atomic_write`` (fsync, rename, clean-up on failure)."""
+    with atomic_write(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; plots are ordinary output files
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def plot_curves(P: TireParameters, curves: dict, out_dir, stem: str = "tire") -> list[str]:
