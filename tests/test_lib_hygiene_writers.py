@@ -16,6 +16,8 @@ def test_no_hand_written_temp_and_rename_outside_judder_io():
         if rel in ALLOWED:
             continue
         for n, line in enumerate(f.read_text().splitlines(), 1):
+            if ".probe." in line:  # mbs.codegen's can-I-write-here probe of the cache directory
+                continue
             if re.search(r"\bos\.replace\(|tempfile\.mkstemp\(|NamedTemporaryFile\(", line):
                 hits.append(f"{rel}:{n}: {line.strip()}")
     assert hits == []
