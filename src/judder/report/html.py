@@ -14,7 +14,8 @@ _CSS = """body{font-family:system-ui,sans-serif;max-width:980px;margin:2em auto;
 h1{font-size:1.6em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}
 th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}figure{margin:1em 0}
-figcaption{font-size:.9em;color:#555}.note{background:#fff8e0;padding:.6em;border-left:4px solid #e0b000}"""
+figcaption{font-size:.9em;color:#555}.note{background:#fff8e0;padding:.6em;border-left:4px solid #e0b000}
+figure.half{display:inline-block;width:48%;margin:.3em;vertical-align:top}tr.failed td{background:#fdd}"""
 
 
 # After loading, the page marks on <body> how many figures decoded and any script error, so a
@@ -30,7 +31,10 @@ window.addEventListener('load', function () {
 </script>"""
 
 
-def table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}") -> str:
+def table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}",
+          classes: list[str] | None = None) -> str:
+    """Rows of dicts; floats formatted with ``fmt``, everything escaped; ``classes``: a CSS class a row
+    (``"failed"`` shades it)."""
     if not rows:
         return "<p>(none)</p>"
     columns = columns or list(rows[0])
@@ -40,24 +44,36 @@ def table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}
         if isinstance(v, float):
             return fmt.format(v)
         return html.escape(str(v))
-    body = "".join("<tr>" + "".join(f"<td>{cell(r.get(c, ''))}</td>" for c in columns) + "</tr>" for r in rows)
+    classes = classes or [""] * len(rows)
+    body = "".join((f"<tr class='{html.escape(k)}'>" if k else "<tr>")
+                   + "".join(f"<td>{cell(r.get(c, ''))}</td>" for c in columns) + "</tr>"
+                   for r, k in zip(rows, classes, strict=True))
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
 def figure(path: str | Path, caption: str) -> str:
-    data = base64.b64encode(Path(path).read_bytes()).decode()
-    return (f'<figure data-figure="{html.escape(Path(path).stem)}"><img alt="{html.escape(caption)}" '
+    return png_figure(Path(path).read_bytes(), caption, name=Path(path).stem)
+
+
+def png_figure(png: bytes, caption: str, name: str = "", half: bool = False) -> str:
+    """A PNG given as bytes (a figure never written to disk); ``half``: two side by side."""
+    data = base64.b64encode(png).decode()
+    cls = ' class="half"' if half else ""
+    return (f'<figure{cls} data-figure="{html.escape(name)}"><img alt="{html.escape(caption)}" '
             f'src="data:image/png;base64,{data}" style="max-width:100%"><figcaption>{html.escape(caption)}'
             "</figcaption></figure>")
 
 
-def write_report(path: str | Path, title: str, sections: list[tuple[str, str]], note: str | None = None) -> Path:
-    """``sections``: (heading, HTML body) pairs."""
+def write_report(path: str | Path, title: str, sections: list[tuple[str, str]], note: str | None = None,
+                 intro: str = "") -> Path:
+    """``sections``: (heading, HTML body) pairs; ``intro``: HTML before the first heading."""
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
              f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>",
              f"<p>judder {html.escape(__version__)}</p>"]
     if note:
         parts.append(f"<p class='note'>{html.escape(note)}</p>")
+    if intro:
+        parts.append(intro)
     for head, body in sections:
         parts.append(f"<h2>{html.escape(head)}</h2>{body}")
     parts.append(_SELF_CHECK)
