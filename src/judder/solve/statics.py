@@ -102,16 +102,16 @@ def equilibrium(cm: CompiledModel, y0: np.ndarray | None = None, t: float = 0.0,
     if du is None and len(cm.input_names) and relax and not keep_velocity and np.any(cm.M.sig_kind[:, 0] != 0):
         du = np.zeros(len(cm.input_names))   # the relaxation runs in time: hold the inputs at t
     if du is not None and len(cm.input_names):
-        saved = (cm.M.sig_kind.copy(), cm.M.sig_par.copy())
+        import dataclasses
         u = np.empty(len(cm.input_names))
         cm.code.eval_inputs(float(t), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
-        cm.M.sig_kind[:, 0] = 0                     # every input held constant at its value + du
-        cm.M.sig_par[:, 0] = u + np.asarray(du, float)
-        try:
-            return equilibrium(cm, y0, t, keep_velocity, free_states, tol_force, relax, max_iter)
-        finally:
-            cm.M.sig_kind[:] = saved[0]
-            cm.M.sig_par[:] = saved[1]
+        # every input held constant at its value + du, in a copy of the signal arrays: the
+        # compiled model itself is never changed (another run may be using it)
+        M = cm.M._replace(sig_kind=cm.M.sig_kind.copy(), sig_par=cm.M.sig_par.copy())
+        M.sig_kind[:, 0] = 0
+        M.sig_par[:, 0] = u + np.asarray(du, float)
+        return equilibrium(dataclasses.replace(cm, M=M), y0, t, keep_velocity, free_states, tol_force, relax,
+                           max_iter)
     y_ref = (cm.y0 if y0 is None else np.asarray(y0, float)).copy()
     nb = cm.nb
     if not keep_velocity:
