@@ -178,6 +178,38 @@ def _tire_spec():
     return {"type": "tire", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29]}
 
 
+_FIRST_STEP = ("from judder.model.examples import example_path; from judder.model.load import load_model; "
+               "from judder.mbs.compile import compile_model; from judder.solve.simulate import simulate; "
+               "cm = compile_model(load_model(example_path('quarter_car'))); "
+               "simulate(cm, t_end=1e-3, step=5e-4, output_rate=1000.0, progress=False)")
+
+
+def bench_start(repeats: int = 3) -> dict:
+    """Wall seconds of whole processes, the best of ``repeats`` (issue 19's figures): ``judder
+    --help``, ``judder validate`` of the default car, and a Python process from launch to the first
+    steps of the cached quarter car (import, load, compile from the cache, integrate). Compiled code
+    is warmed first, so this measures a cached start, not a compile."""
+    import shutil
+    import subprocess
+    import sys
+    exe = shutil.which("judder") or str(Path(sys.executable).with_name("judder"))
+    cmds = {"help_s": [exe, "--help"],
+            "validate_default_car_s": [exe, "validate", str(Path(__file__).parent / "data" / "vehicles" /
+                                                            "compact_car" / "compact_car.yaml")],
+            "first_step_small_model_s": [sys.executable, "-c", _FIRST_STEP]}
+    subprocess.run(cmds["first_step_small_model_s"], check=True, capture_output=True)     # warm the cache
+    out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
+                 "repeats": repeats}
+    for name, cmd in cmds.items():
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            best = min(best, time.perf_counter() - t0)
+        out[name] = best
+    return out
+
+
 def element_sample(name: str) -> dict | None:
     """A representative element of family ``name`` between bodies "a" and "b" (or on "b"): the
     family module's ``BENCH_SPEC``, else the table above (the tyre: the default .tir file)."""
@@ -452,6 +484,18 @@ def register(app: typer.Typer) -> None:
                 + (f"  cold start {res['cold_start_s']:.2f} s\n" if "cold_start_s" in res else "")
                 + f"  warm start {res['warm_start_s']:.2f} s")
         emit(res, as_json, text)
+
+    @bench.command("start")
+    def start_cmd(repeats: int = typer.Option(3, "--repeats", help="Processes per figure (the best is kept)."),
+                  as_json: bool = typer.Option(False, "--json")):
+        """Start-up of whole processes: judder --help, judder validate of the default car, launch to the
+        first steps of a cached small model (wall seconds, best of --repeats)."""
+        from judder.errors import ModelError
+        if repeats < 1:
+            raise ModelError(f"must be at least 1, got {repeats}", field="--repeats")
+        res = bench_start(repeats)
+        tg = res["targets_s"]
+        emit(res, as_json, "\n".join(f"{k[:-2]:26s} {res[k]:6.2f} s (target {tg[k]:.1f} s)" for k in tg))
 
     @bench.command("judder")
     def judder_cmd(v_end_kmh: float = typer.Option(70.0, "--v-end", help="End speed [km/h] (70: the full run)."),
