@@ -111,3 +111,15 @@ def test_cli_run_and_study_evaluator_agree(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "judder.cli", "run", "judder_braking", "--set",
                           "maneuver.speed_end=170 kg"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "speed_end" in bad.stderr
+
+
+def test_cli_run_checks_its_outputs_before_the_run(tmp_path):
+    """An output nobody can write is refused before the run (it used to fail with a traceback
+    after 15 s of simulation), and a BTV order that is not positive is refused as a setting."""
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    for args, field in ((["--report", str(f / "sub")], "--report"), (["--out", str(f / "r.parquet")], "--out"),
+                        (["--set", "maneuver.btv.orders=[1, -3]"], "btv.orders")):
+        p = subprocess.run([sys.executable, "-m", "judder.cli", "run", "judder_braking", *args],
+                           capture_output=True, text=True, timeout=300)
+        assert p.returncode == 2 and "Traceback" not in p.stderr and field in p.stderr, p.stderr

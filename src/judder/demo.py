@@ -39,6 +39,11 @@ def register(app) -> None:
     def demo_cmd(out: Path = typer.Option(Path("demo-output"), "--out", "-o", help="Output folder."),
                  as_json: bool = typer.Option(False, "--json")):
         """The main job: `judder run judder_braking --report OUT` on the default car."""
+        from judder.errors import ModelError
+        from judder.io import check_writable
+        if out.exists() and not out.is_dir():
+            raise ModelError("the report goes into a folder, and this is a file", file=str(out), field="--out")
+        check_writable(out / "report.html", "--out")
         s = run_demo(out)
         sw = s["analysis"]["sensors"].get("steering wheel rim (12 o'clock), tangential", {})
         emit(s, as_json, f"demo written to {s['output']}/ (report.html, summary.json, result.parquet); "

@@ -28,11 +28,16 @@ def register(app: typer.Typer) -> None:
         from judder.results import Result
         man_ov, model_ov = maneuver_overrides(parse_set(set_))
         m = load_maneuver(maneuver, man_ov)          # bad settings are refused before any work
+        from judder.io import check_writable
         if out is not None:
             Result.check_format(out)
-        if report is not None and report.exists() and not report.is_dir():
-            from judder.errors import ModelError
-            raise ModelError("the report goes into a folder, and this is a file", file=str(report), field="--report")
+            check_writable(out, "--out")
+        if report is not None:
+            if report.exists() and not report.is_dir():
+                from judder.errors import ModelError
+                raise ModelError("the report goes into a folder, and this is a file", file=str(report),
+                                 field="--report")
+            check_writable(report / "report.html", "--report")      # before the run, not after it
         run = run_maneuver(m, model, overrides=model_ov or None)
         md = run.result.metadata
         s = {"maneuver": m.describe(), "model": run.file, "responses": run.responses,

@@ -16,7 +16,7 @@ not part of the result: the recorded run starts at the start speed with the brak
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field
 
@@ -32,7 +32,7 @@ NOMINAL_RADIUS = 0.3          # m: the BTV amplitude's reference torque uses a n
 
 class BTVSettings(Strict):
     ratio: Number = 13.7 / 140.0              # dM / M0 (paper J: 13.7 and 140 kgf m)
-    orders: list[float] = Field(default_factory=lambda: [1.0], min_length=0)
+    orders: list[Annotated[float, Field(gt=0)]] = Field(default_factory=lambda: [1.0])   # wheel orders
     phase_left: Angle = 0.0
     phase_right: Angle = 3.141592653589793    # antiphase
     axle: Literal["front", "rear"] = "front"
