@@ -154,6 +154,14 @@ def _load(model, overrides):
     return load_model(model, overrides), str(model)
 
 
+def _compiled_nominal(maneuver: Maneuver, model):
+    """The model file (default: the shipped car) without overrides, prepared for ``maneuver``, compiled."""
+    from judder.mbs.compile import compile_model
+    from judder.vehicle.view import VehicleView
+    base, file = _load(model, None)
+    return compile_model(maneuver.prepare(base, VehicleView(base)), file=file)
+
+
 def run_maneuver(maneuver: Maneuver, model=None, overrides: dict | None = None, progress: bool | None = None,
                  statics_start: np.ndarray | None = None) -> ManeuverRun:
     """Run ``maneuver`` on ``model`` (a Model, a model file, or None for the shipped default car).
@@ -218,15 +226,12 @@ _NOMINAL: dict = {}     # per process: by model file, its mtime and the maneuver
 def nominal_equilibrium(maneuver: Maneuver, model=None) -> tuple[list[str], np.ndarray]:
     """State names and static equilibrium of the model file (default: the shipped car) without
     overrides, prepared for ``maneuver`` (found from the model's own start; kept for the process)."""
-    from judder.mbs.compile import compile_model
     from judder.solve.statics import equilibrium
     from judder.vehicle.car import default_car_path
-    from judder.vehicle.view import VehicleView
     path = Path(model) if model is not None else default_car_path()
     key = (str(path), path.stat().st_mtime_ns, maneuver.type, maneuver.statics_key())
     if key not in _NOMINAL:
-        base, file = _load(path, None)
-        cm = compile_model(maneuver.prepare(base, VehicleView(base)), file=file)
+        cm = _compiled_nominal(maneuver, path)
         _NOMINAL.clear()
         _NOMINAL[key] = (list(cm.state_names), equilibrium(cm).y)
     return _NOMINAL[key]
@@ -287,13 +292,11 @@ class ManeuverEvaluator:
         uncached JIT helpers statics and the initial state call from Python, the signal-analysis
         imports of the responses and the nominal equilibrium design points start from."""
         import judder.analysis.signals  # noqa: F401  (scipy.signal)
-        from judder.mbs.compile import compile_model
         from judder.solve.simulate import simulate
         from judder.solve.statics import perturb_pose
         from judder.vehicle.view import VehicleView
         m = self.build()
-        base, file = _load(self.model, None)
-        cm = compile_model(m.prepare(base, VehicleView(base)), file=file)
+        cm = _compiled_nominal(m, self.model)
         perturb_pose(cm, cm.y0, np.zeros(6 * cm.nb))
         if self.statics == "nominal":
             nominal_equilibrium(m, self.model)

@@ -199,7 +199,7 @@ def figure(travel: list[RigPoint], sweep: list[RigPoint], path: str | Path) -> P
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from judder.io import atomic_write
+    from judder.report.figures import save_figure
     fig, ax = plt.subplots(1, 3, figsize=(12, 4))
     z = [p.wheel_dz_mm for p in travel]
     ax[0].plot([p.camber_deg for p in travel], z, "o-")
@@ -212,11 +212,10 @@ def figure(travel: list[RigPoint], sweep: list[RigPoint], path: str | Path) -> P
         a.grid(True, lw=0.3)
     fig.suptitle("compact_car front left: kinematics rig (body clamped, forces of the design pose)")
     fig.tight_layout()
-    path = Path(path)
-    with atomic_write(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
+    fig.set_dpi(110)
+    out = save_figure(fig, path)         # judder.report.figures: atomic, format by suffix
     plt.close(fig)
-    return path
+    return out
 
 
 def run(travel_mm=80.0, steer_deg=180.0, figure_path=None, overrides=None) -> dict:

@@ -154,7 +154,7 @@ def figure(oc, bc, path, steering_type) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from judder.io import atomic_write
+    from judder.report.figures import save_figure
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     if bc is not None:
         ax[0].plot(bc["torsion_bar_torque"], bc["assist_force"] / 1000)
@@ -169,8 +169,7 @@ def figure(oc, bc, path, steering_type) -> Path:
                  f"{oc['stiffness_Nm_per_rad']:.0f} N*m/rad, C = {oc['damping_Nms_per_rad']:.2f} N*m*s/rad "
                  "at the pinion")
     fig.tight_layout()
-    path = Path(path)
-    with atomic_write(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
+    fig.set_dpi(110)
+    out = save_figure(fig, path)         # judder.report.figures: atomic, format by suffix
     plt.close(fig)
-    return path
+    return out

@@ -177,11 +177,8 @@ class VehicleView:
 
     def rolling_radii(self, y) -> dict[str, float]:
         """Effective rolling radius [m] of every tyre that reports one, by element name."""
-        cm = self._cm()
-        eo = cm.element_outputs(0.0, y)
-        tyres = set(self.tyres())
-        return {e.name: float(eo[e.outputs][e.output_names.index("Re")]) for e in cm.elements
-                if e.name in tyres and "Re" in e.output_names}
+        out = self.element_outputs(y)
+        return {n: float(out[n]["Re"]) for n in self.tyres() if "Re" in out[n]}
 
     def mean_rolling_radius(self, y) -> float | None:
         rs = list(self.rolling_radii(y).values())
