@@ -152,6 +152,9 @@ _BENCH_SPECS = {
                         "underlap": 0.07, "tank_pressure": 1e5},
     "hydraulic_supply": {"type": "hydraulic_supply", "volume": 6e-5, "bulk_modulus": 5e8, "pump_flow": 1.2e-4,
                          "relief_pressure": 9e6, "leakage": 1e-13, "pressure": 2e6},
+    "eps_assist": {"type": "eps_assist", "i": "a", "j": "b", "housing": "a", "position": [0, 0, 0],
+                   "orientation": {"z_axis": [0, 1, 0]}, "torsion_bar_rate": 115.0, "damping_compensation": 0.5,
+                   "friction_torque": 0.2},
 }
 # elements a sample needs beside it (a cylinder's chamber, a chamber's cylinder)
 _SAMPLE_PARTNERS = {
