@@ -10,7 +10,8 @@ The rig changes, made in Python on the loaded model (the template is not touched
 
 Measured:
 - boost curve: rack blocked, the wheel turned slowly (``turn`` degrees either way in ``ramp``
-  seconds): cylinder force (the assist) against the torsion-bar torque (hydraulic only);
+  seconds): cylinder force (the assist) against the torsion-bar torque (hydraulic), or the motor
+  torque at the pinion against the sensed torque (electric);
 - on-centre stiffness and damping at the pinion: rack pushed, wheel held at centre, the
   linearisation's dynamic stiffness pinion torque / pinion angle Z(j w) at ``f_low``:
   K = Re Z + J w^2, C = Im Z / w (torque through the torsion bar, the column and the servo);
@@ -25,7 +26,7 @@ import numpy as np
 
 from judder.errors import ModelError
 
-STEERING_TYPES = ("manual", "hydraulic")
+STEERING_TYPES = ("manual", "hydraulic", "electric")
 
 
 def rig_model(steering_type: str = "hydraulic", rack: str = "pushed", overrides=None, steer_signal=None):
@@ -92,7 +93,10 @@ def boost_curve(steering_type="hydraulic", turn_deg=6.0, ramp=2.0, overrides=Non
     return {"t": r.t, "steer_deg": np.degrees(np.interp(r.t, sig["t"], sig["values"])),
             "torsion_bar_torque": r.channels["rig_bar.tz"],
             "assist_force": r.channels[cyl] if cyl in r.channels else np.zeros_like(r.t),
-            "load_pressure": r.channels.get(f"{st.name}.valve.load_pressure", np.zeros_like(r.t))}
+            "load_pressure": r.channels.get(f"{st.name}.valve.load_pressure", np.zeros_like(r.t)),
+            # electric: the motor torque at the pinion and the sensor's torque (its map's input)
+            "assist_torque": r.channels.get(f"{st.name}.assist.assist_torque", np.zeros_like(r.t)),
+            "sensed_torque": r.channels.get(f"{st.name}.assist.sensed_torque", np.zeros_like(r.t))}
 
 
 def on_centre(steering_type="hydraulic", f_low=1.0, freqs=None, overrides=None) -> dict:
@@ -132,7 +136,12 @@ def run(steering_type="hydraulic", turn_deg=6.0, ramp=2.0, figure_path=None, ove
                                               "magnitude_Nm_per_N": np.abs(h).tolist(),
                                               "phase_deg": np.degrees(np.angle(h)).tolist()}}
     bc = None
-    if steering_type != "manual":
+    if steering_type == "electric":
+        bc = boost_curve(steering_type, turn_deg, ramp, overrides)
+        T, A = bc["sensed_torque"], bc["assist_torque"]
+        out["boost"] = {"sensed_torque_Nm": T[::4].tolist(), "assist_torque_Nm": A[::4].tolist(),
+                        "max_assist_Nm": float(np.max(np.abs(A)))}
+    elif steering_type != "manual":
         bc = boost_curve(steering_type, turn_deg, ramp, overrides)
         T, F = bc["torsion_bar_torque"], bc["assist_force"]
         out["boost"] = {"torsion_bar_torque_Nm": T[::4].tolist(), "assist_force_N": F[::4].tolist(),
@@ -156,9 +165,14 @@ def figure(oc, bc, path, steering_type) -> Path:
 
     from judder.io import atomic_write
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    if bc is not None:
-        ax[0].plot(bc["torsion_bar_torque"], bc["assist_force"] / 1000)
-    ax[0].set(xlabel="torsion-bar torque [N*m]", ylabel="assist force [kN]", title="boost curve (rack blocked)")
+    if steering_type == "electric":
+        ax[0].plot(bc["sensed_torque"], bc["assist_torque"])
+        ax[0].set(xlabel="sensed torque [N*m]", ylabel="assist torque at the pinion [N*m]",
+                  title="boost curve (rack blocked)")
+    else:
+        if bc is not None:
+            ax[0].plot(bc["torsion_bar_torque"], bc["assist_force"] / 1000)
+        ax[0].set(xlabel="torsion-bar torque [N*m]", ylabel="assist force [kN]", title="boost curve (rack blocked)")
     h = oc["rack_force_to_wheel_torque"]
     ax[1].loglog(oc["freqs_hz"], np.abs(h))
     ax[1].set(xlabel="frequency [Hz]", ylabel="|wheel torque / rack force| [N*m/N]",

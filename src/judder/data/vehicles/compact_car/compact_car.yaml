@@ -20,7 +20,7 @@ parameters:
   rear_spring_rate: 23 kN/m
   rack_backlash: 0.1 mm
   hands: held
-  steering_type: manual           # manual | hydraulic (template steering_<type>.yaml)
+  steering_type: manual           # manual | hydraulic | electric (template steering_<type>.yaml)
   # trim: static forces at the design pose (curb + driver), from judder.vehicle.car.trim()
   front_spring_preload: 4041.9 N
   rear_spring_preload: 2781.3 N
