@@ -74,8 +74,8 @@ def test_command_json_figure_and_bad_input(tmp_path, monkeypatch, capsys):
     d = json.loads(out)
     assert d["steering_type"] == "manual" and "boost" not in d and fig.stat().st_size > 1000
     assert len(d["frf_rack_force_to_wheel_torque"]["freqs_hz"]) == 120
-    code, out, err = _run(monkeypatch, capsys, "steering", "rig", "--type", "electric")
-    assert code == 2 and "steering type must be one of manual, hydraulic" in out + err
+    code, out, err = _run(monkeypatch, capsys, "steering", "rig", "--type", "electrc")
+    assert code == 2 and "steering type must be one of manual, hydraulic, electric" in out + err
     code, out, err = _run(monkeypatch, capsys, "steering", "rig", "--turn", "-1")
     assert code == 2 and "--turn" in out + err
     code, out, err = _run(monkeypatch, capsys, "steering", "rig", "--figure", str(tmp_path))
