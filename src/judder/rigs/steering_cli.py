@@ -34,10 +34,12 @@ def register(app: typer.Typer) -> None:
         lines = [f"steering type                 {r['steering_type']}",
                  f"on-centre stiffness (pinion)  {oc['stiffness_Nm_per_rad']:.1f} N*m/rad",
                  f"on-centre damping (pinion)    {oc['damping_Nms_per_rad']:.3f} N*m*s/rad at {oc['f_low_hz']} Hz"]
-        if "boost" in r:
-            b = r["boost"]
+        b = r.get("boost") or {}
+        if "max_assist_N" in b:        # hydraulic: force on the rack
             lines += [f"max assist force              {b['max_assist_N']:.0f} N",
                       f"torsion-bar torque at 1 kN    {b['torque_at_1kN_Nm']} N*m"]
+        elif "max_assist_Nm" in b:     # electric: motor torque at the pinion
+            lines += [f"max assist torque (pinion)    {b['max_assist_Nm']:.1f} N*m"]
         if "figure" in r:
             lines.append(f"figure                        {r['figure']}")
         emit(r, as_json, "\n".join(lines))
