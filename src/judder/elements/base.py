@@ -122,6 +122,10 @@ class Family:
     # its forces and writes z' = (z - a) / beta. loc[0] = 0 (statics, linearisation, references):
     # the states are ordinary ODE states read from y.
     local: bool = False
+    # with ``local``: its states are solved over the step whatever ``simulation.local_integration``
+    # says (many states faster than any step, which the global Newton should never see: the brush
+    # tyre's tread)
+    always_local: bool = False
 
 
 class PackContext:

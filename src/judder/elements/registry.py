@@ -15,6 +15,7 @@ _MODULES = [
     "judder.elements.applied",
     "judder.elements.road_spring",
     "judder.elements.tire_mf",
+    "judder.elements.tire_brush",
     "judder.elements.coil_spring",
     "judder.elements.damper",
     "judder.elements.rack_pinion",

@@ -43,7 +43,8 @@ from judder.model.schema import GROUND, PointRef, Strict
 from judder.tire import _layout as L
 from judder.tire.mf import MODE_TRANSIENT, mf_steady
 from judder.tire.radii import _fz62
-from judder.tire.road import FlatRoad, RoadSpec, pack_road, road_eval
+from judder.tire.contact import cross, road_plane, road_velocity
+from judder.tire.road import FlatRoad, RoadSpec, pack_road
 from judder.tire.transient import slip_derivatives
 
 OUTPUTS = ["Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "vx", "vsx", "vsy", "omega",
@@ -147,11 +148,6 @@ def pack(spec: TireSpec, ctx) -> Packed:
                   tab_slots=[0, 1], nonsmooth=True)
 
 
-@njit(inline="always")
-def _cross(a0, a1, a2, b0, b1, b2):
-    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-
-
 @njit(cache=False)
 def vertical_force(p, rho, rho_dot, rl, rw, gamma, omega, dpi, c):
     """Elastic MF load for deflection rho plus damping; 0 when rho <= 0, never negative."""
@@ -184,16 +180,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         msign = -1.0 if ip[e, N_COMMON + 3] == 1 else 1.0
         k = ip[e, N_COMMON + 4]
         dh = u[k] if k >= 0 else 0.0
-        vb0, vb1, vb2 = tab[orr + 7], tab[orr + 8], tab[orr + 9]
-        k = ip[e, N_COMMON + 5]
-        if k >= 0:
-            vb0 += u[k]
-        k = ip[e, N_COMMON + 6]
-        if k >= 0:
-            vb1 += u[k]
-        k = ip[e, N_COMMON + 7]
-        if k >= 0:     # rate of the height input: the surface's vertical velocity
-            vb2 += u[k]
+        vb0, vb1, vb2 = road_velocity(tab, orr, ip, e, N_COMMON + 4, u)
         pl[:] = tab[op:op + SIZE]
         body_point(kin, bj, f[0:3], C, vC, aC)
         R = kin[bj, 3:12]
@@ -201,27 +188,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         a1 = R[3] * f[3] + R[4] * f[4] + R[5] * f[5]
         a2 = R[6] * f[3] + R[7] * f[4] + R[8] * f[5]
         # contact geometry: local road plane at the point below C, then at the contact point
-        px, py = C[0], C[1]
-        ok = True
-        rl = cosg = mu = 0.0
-        n0 = n1 = n2 = x0 = x1 = x2 = d0 = d1 = d2 = 0.0
-        for _ in range(2):
-            h, hx, hy, mu = road_eval(tab, orr, px, py, t, dh)
-            nn = math.sqrt(hx * hx + hy * hy + 1.0)
-            n0, n1, n2 = -hx / nn, -hy / nn, 1.0 / nn
-            x0, x1, x2 = _cross(a0, a1, a2, n0, n1, n2)
-            nx = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
-            if nx < 1e-9:
-                ok = False
-                break
-            x0, x1, x2 = x0 / nx, x1 / nx, x2 / nx
-            d0, d1, d2 = _cross(a0, a1, a2, x0, x1, x2)
-            cosg = -(d0 * n0 + d1 * n1 + d2 * n2)
-            if cosg < 1e-6:
-                ok = False
-                break
-            rl = ((C[0] - px) * n0 + (C[1] - py) * n1 + (C[2] - h) * n2) / cosg
-            px, py = C[0] + rl * d0, C[1] + rl * d1
+        ok, px, py, rl, cosg, mu, n0, n1, n2, x0, x1, x2, d0, d1, d2 = road_plane(tab, orr, C, a0, a1, a2, t, dh)
         o = ip[e, IP_OUT]
         st = ip[e, IP_STATE]
         if not ok:   # wheel lying flat: no contact, relaxation states decay
@@ -231,7 +198,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
                 ydot[st] = -y[st]
                 ydot[st + 1] = -y[st + 1]
             continue
-        y0, y1, y2 = _cross(n0, n1, n2, x0, x1, x2)
+        y0, y1, y2 = cross(n0, n1, n2, x0, x1, x2)
         gamma = math.asin(min(max(a0 * n0 + a1 * n1 + a2 * n2, -1.0), 1.0))
         w0, w1, w2 = kin[bj, 15], kin[bj, 16], kin[bj, 17]
         omega = w0 * a0 + w1 * a1 + w2 * a2
@@ -239,7 +206,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         vc0, vc1, vc2 = vC[0] - vb0, vC[1] - vb1, vC[2] - vb2
         vx = vc0 * x0 + vc1 * x1 + vc2 * x2
         r0_, r1_, r2_ = aC[0] + rl * d0, aC[1] + rl * d1, aC[2] + rl * d2   # COM -> contact point
-        c0, c1, c2 = _cross(w0, w1, w2, r0_, r1_, r2_)
+        c0, c1, c2 = cross(w0, w1, w2, r0_, r1_, r2_)
         vsy = ((kin[bj, 12] + c0 - vb0) * y0 + (kin[bj, 13] + c1 - vb1) * y1
                + (kin[bj, 14] + c2 - vb2) * y2)
         # vertical load and radii

@@ -91,6 +91,8 @@ class CompiledModel:
     # internal states the time integrator may leave to their elements (families with ``local``;
     # a state another element reads stays global): docs/architecture.md, "Local integration"
     local_states: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    # those of them solved locally even without ``local_integration`` (``Family.always_local``)
+    always_local_states: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     # -- compiled functions -------------------------------------------------------------------
     @property
@@ -340,21 +342,22 @@ def compile_model(model: Model, file: str | None = None, jacobian: str = "auto")
                        cidx=cidx, rptr=rptr, ridx=ridx, typ=typ, sc=sc, n_out=n_out,
                        model_hash=model_hash(model), JG=JG, state_units=_BODY_UNITS * nb + unit_z,
                        state_blocks=_state_blocks(zgroups, infos, nb),
-                       local_states=_local_states(packed, infos, start))
+                       local_states=_local_states(packed, infos, start),
+                       always_local_states=_local_states(packed, infos, start, always=True))
     if any(b.is_massless for b in model.bodies.values()):
         from judder.solve.massless import support_massless
         support_massless(cm)       # a free spin of a zero-mass link damped, an unsupported one an error
     return cm
 
 
-def _local_states(packed, infos, start) -> np.ndarray:
+def _local_states(packed, infos, start, always: bool = False) -> np.ndarray:
     """Indices of the internal states of elements whose family solves them over the step itself,
     unless another element reads them (a reader sees y, which then lags by one Newton iterate)."""
     read = {q for info in infos for q in info.reads}
     idx = []
     for k, p in enumerate(packed):
         fam, pk = p[1], p[2]
-        if fam.local and pk.n_states:
+        if fam.local and pk.n_states and (fam.always_local or not always):
             s = range(start[k], start[k] + pk.n_states)
             if not any(q in read for q in s):
                 idx += list(s)

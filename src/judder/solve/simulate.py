@@ -201,7 +201,7 @@ def newton_workspace(cm: CompiledModel, local: bool = False) -> NewtonWorkspace:
     ``local``: the states of ``cm.local_states`` are solved by their elements over each step, so
     their blocks leave the global system (the body columns of J then carry their tangent)."""
     nb = cm.nb
-    lidx = cm.local_states if local else np.zeros(0, dtype=np.int64)
+    lidx = cm.local_states if local else cm.always_local_states
     loc = set(lidx.tolist())
     blocks = [b for b in cm.state_blocks if not all(q in loc for q in range(b.states.start, b.states.stop))]
     nblk = len(blocks)
