@@ -300,3 +300,11 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
 
 FAMILY = Family(name="tire_brush", tags=("tire_brush",), schema=TireBrushSpec, kernel=kernel, pack=pack,
                 n_ip=N_IP, n_fp=N_FP, doc=__doc__, role="tyre", local=True, always_local=True)
+
+
+def __getattr__(name):     # the sample element of judder.bench / the element contract, on first use
+    if name == "BENCH_SPEC":
+        from judder.tire import default_tire_path
+        return {"type": "tire_brush", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29],
+                "elements": 20, "rows": 2}
+    raise AttributeError(name)

@@ -23,12 +23,16 @@ from pathlib import Path
 import numpy as np
 
 from judder.model.schema import Model
-from judder.tire import load_tir
+from judder.tire import brst, load_tir
+from judder.tire.brush_file import is_brush_file, load_brush
 from judder.tire.mf import evaluate, relaxation_lengths
 
 ACT_K = 1e8          # hub actuator stiffness [N/m]: 40 um under a 4 kN load
 ACT_C = 2e4          # its damping: hub mode (~500 Hz) damped, < 1 deg phase at 10 Hz
 HUB_MASS = 1.0
+# a brush-ring file holds no wheel data: the rim of the rig (kg, Ixx, Iyy kg m^2), a 15" steel wheel
+# and hub; a ring tyre's belt (the file's ring block) is added on it
+BRUSH_RIM = (10.0, 0.25, 0.40)
 
 
 def rig_model(tir: str | Path, *, speed: float, fz: float, hub_z=None, belt_vy=None,
@@ -45,13 +49,22 @@ def rig_model(tir: str | Path, *, speed: float, fz: float, hub_z=None, belt_vy=N
     ``velocity`` defaults to the belt's); ``tire`` adds fields to the tyre element. ``ring``: a
     rigid-ring tyre (judder.tire.ring): the belt a body of its own (the file's BELT_*, taken off the
     wheel's mass) on the wheel through a ``tire_ring`` sidewall, the contact on the belt."""
-    P = load_tir(tir)
-    op = evaluate(P, fz=max(fz, 1.0), vx=speed)
+    brush = is_brush_file(tir)
+    if brush:
+        B = load_brush(tir)
+        P = B
+        op = brst.evaluate(B, fz=max(fz, 1.0), vx=speed)
+        m = mass if mass is not None else BRUSH_RIM[0] + (B.ring["mass"] if B.ring and ring else 0.0)
+        iyy = BRUSH_RIM[2] + (B.ring["inertia"][1] if B.ring and ring else 0.0)
+        ixx = BRUSH_RIM[1] + (B.ring["inertia"][0] if B.ring and ring else 0.0)
+    else:
+        P = load_tir(tir)
+        op = evaluate(P, fz=max(fz, 1.0), vx=speed)
+        m = mass if mass is not None else (P["MASS"] if P["MASS"] > 0 else 10.0)
+        iyy = P["IYY"] if P["IYY"] > 0 else 0.5 * m * P["UNLOADED_RADIUS"] ** 2
+        ixx = P["IXX"] if P["IXX"] > 0 else 0.6 * iyy
     z0 = float(op["Rl"])
     re = float(op["Re"])
-    m = mass if mass is not None else (P["MASS"] if P["MASS"] > 0 else 10.0)
-    iyy = P["IYY"] if P["IYY"] > 0 else 0.5 * m * P["UNLOADED_RADIUS"] ** 2
-    ixx = P["IXX"] if P["IXX"] > 0 else 0.6 * iyy
     w0 = speed / re if bearing == "revolute" else 0.0
     from judder.elements.tire_mf import side_of
     try:        # spin about the tyre's own axis (a toed or cambered wheel)
@@ -66,9 +79,13 @@ def rig_model(tir: str | Path, *, speed: float, fz: float, hub_z=None, belt_vy=N
         "slide": {"type": "joint", "kind": "translational", "i": "ground", "j": "hub",
                   "position": [0, 0, z0], "orientation": {"z_axis": [0, 0, 1]}},
         "bearing": {"type": "joint", "kind": bearing, "i": "hub", "j": "wheel",
-                    "position": [0, 0, z0], "orientation": {"z_axis": [0, 1, 0]}},
-        "tire": {"type": "tire", "wheel": "wheel", "tir": str(tir), "center": [0, 0, z0], "slip": slip,
-                 "spin_axis": list(spin_axis), "road": rd, **(tire or {})}}
+                    "position": [0, 0, z0], "orientation": {"z_axis": list(a_left)}},
+        "tire": ({"type": "tire_brush", "wheel": "wheel", "file": str(tir)} if brush else
+                 {"type": "tire", "wheel": "wheel", "tir": str(tir), "slip": slip})
+        | {"center": [0, 0, z0], "spin_axis": list(spin_axis), "road": rd, **(tire or {})}}
+    if brush:   # the tread is 20x stiffer than the MF's relaxation spring: the rig's joints must not yield
+        for name in ("slide", "bearing"):
+            elements[name].update(stiffness=1e10, rot_stiffness=1e9, damping=1e4, rot_damping=1e3)
     if hub == "position":
         elements["actuator"] = {"type": "road_spring", "body": "hub", "point": [0, 0, z0],
                                 "stiffness": ACT_K, "damping": ACT_C, "free_length": z0 - fz / ACT_K,
@@ -128,8 +145,7 @@ def slip_step(tir, *, speed: float = 20.0, fz: float = 4000.0, alpha: float = ma
     """Slip-angle step on the rig; returns the measured and expected lag and the Result."""
     from judder.mbs.compile import compile_model
     from judder.solve.simulate import simulate
-    P = load_tir(tir)
-    sx, sy = relaxation_lengths(P.p, fz, 0.0, 0.0)
+    sx, sy = relaxation(tir, fz)
     tau_exp = sy / speed
     vy = -speed * math.tan(alpha)
     model, op = rig_model(tir, speed=speed, fz=fz, ring=ring,
@@ -143,6 +159,17 @@ def slip_step(tir, *, speed: float = 20.0, fz: float = 4000.0, alpha: float = ma
             "tau_expected": tau_exp, "tau_fit": tau_fit, "tau_63": tau63,
             "fy_before": float(fy[t <= t_step][-1]), "fy_after": float(fy[-1]),
             "fz_mean": float(np.mean(res["tire.Fz"])), "result": res}
+
+
+def relaxation(tir, fz: float) -> tuple[float, float]:
+    """The relaxation lengths (sigma_x, sigma_y) [m] the file implies at ``fz``: the MF's
+    (``relaxation_lengths``), or for a brush tyre on a rigid ring the half patch length ``a``, the
+    brush's ``F_ss / (dF/ds)`` at the start of a step (Pacejka ch. 7: its response is not
+    exponential, ``F/F_ss = s/a - s^2/(4 a^2)`` for ``s < 2a`` in adhesion)."""
+    if is_brush_file(tir):
+        r = brst.evaluate(load_brush(tir), fz=max(fz, 1.0))
+        return float(r["half_length"]), float(r["half_length"])
+    return relaxation_lengths(load_tir(tir).p, fz, 0.0, 0.0)
 
 
 def lag_time_constant(t, x, t0) -> tuple[float, float]:
@@ -184,7 +211,7 @@ def vertical_sine(tir, *, speed: float = 20.0, fz: float = 4000.0, amplitude: fl
     # the load falls as the hub rises: Fz leads -z by the damping phase
     phase = (pf - (pz + math.pi) + math.pi) % (2 * math.pi) - math.pi
     P = op["params"]
-    c = P["VERTICAL_DAMPING"]
+    c = P.spec.vertical.damping if is_brush_file(tir) else P["VERTICAL_DAMPING"]
     w = 2 * math.pi * frequency
     kz = _vertical_slope(P, op["z0"], 1e-5)
     return {"test": "vertical-sine", "speed": speed, "fz": fz, "frequency": frequency,
@@ -195,7 +222,10 @@ def vertical_sine(tir, *, speed: float = 20.0, fz: float = 4000.0, amplitude: fl
 
 
 def _vertical_slope(P, rl, h):
-    """dFz/drho of the element's elastic load at the loaded radius rl (finite difference)."""
+    """dFz/drho of the element's elastic load at the loaded radius rl (finite difference; a brush
+    file: its vertical law's slope ``C_z + 2 C_z2 rho``)."""
+    if hasattr(P, "bp"):
+        return float(P.bp[brst.CZ] + 2.0 * P.bp[brst.CZ2] * (P.bp[brst.R0] - rl))
     from judder.elements.tire_mf import vertical_force
     p = P.p
     dpi = (P["INFLPRES"] - P["NOMPRES"]) / P["NOMPRES"]

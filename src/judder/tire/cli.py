@@ -74,7 +74,7 @@ def eval_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-
 
 
 @tire_app.command("rig")
-def rig_cmd(file: Path = typer.Argument(..., help=".tir property file"),
+def rig_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-ring .yaml"),
             test: str = typer.Option("slip-step", "--test", help="slip-step, vertical-sine or cleat"),
             speed: float = typer.Option(20.0, "--speed", help="belt speed [m/s]"),
             fz: float = typer.Option(4000.0, "--fz", help="vertical load [N]"),
@@ -86,7 +86,7 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file"),
             flank: float = typer.Option(0.1, "--flank", help="cleat: each edge's ramp [m], the single "
                                         "contact point's stand-in for envelopment (about the contact length)"),
             ring: bool = typer.Option(False, "--ring", help="a rigid-ring tyre (belt body on the sidewall, "
-                                      "the file's BELT_*, FREQ_*, DAMP_*)"),
+                                      "the file's BELT_*, FREQ_*, DAMP_* or brush-ring ring block)"),
             as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
     """Dynamic rig: the tyre element on a flat track (multibody simulation), transient response."""
     from judder.console import emit
@@ -94,10 +94,10 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file"),
     from judder.rigs.tire_dynamic import run
     if not file.is_file():
         raise ModelError("tyre property file not found", file=str(file))
-    from judder.tire.brush_file import is_brush_file
-    if is_brush_file(file):
-        raise ModelError("the dynamic rig runs .tir files; a brush-ring file has its steady state"
-                         " (judder tire eval/curves) but no dynamic tyre yet", file=str(file))
+    from judder.tire.brush_file import is_brush_file, load_brush
+    brush = load_brush(file) if is_brush_file(file) else None    # validated before any run
+    if brush is not None and ring and brush.ring is None:
+        raise ModelError("--ring: the brush file has ring: rigid (no ring block)", file=str(file), field="ring")
     if test == "slip-step":
         r = run(file, test, speed=speed, fz=fz, alpha=math.radians(alpha), ring=ring)
         text = (f"slip step {alpha:g} deg at {speed:g} m/s, Fz {r['fz_mean']:.0f} N: Fy {r['fy_before']:.1f}"
@@ -112,7 +112,7 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file"),
                 f" (expected {math.degrees(r['phase_expected']):.3f}), lag {r['lag_time'] * 1e3:.3f} ms")
     elif test == "cleat":
         from judder.tire import load_tir
-        r0 = float(load_tir(file)["UNLOADED_RADIUS"])
+        r0 = brush.spec.unloaded_radius if brush is not None else float(load_tir(file)["UNLOADED_RADIUS"])
         # a cleat the single contact point can ride over, at road speeds, in a run of bounded length
         for name, v, hi, what in (("--height", height, 0.5 * r0, "half the tyre's unloaded radius"),
                                   ("--length", length, 10.0, "10 m"), ("--flank", flank, 1.0, "1 m"),

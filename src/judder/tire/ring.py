@@ -108,13 +108,40 @@ def ring_parameters(P) -> RingParameters:
 
 
 def ring_from_spec(tir, parameters: dict | None = None) -> RingParameters:
-    """``ring_parameters`` of a ``.tir`` path (or ``{file: path}``) with overrides (SI)."""
+    """``ring_parameters`` of a ``.tir`` path (or ``{file: path}``) with overrides (SI); a
+    ``type: brush_ring`` file gives its ring block (``ring_from_brush``)."""
     from judder.tire.params import load_tir
     path = tir.get("file") if isinstance(tir, dict) else tir
+    from judder.tire.brush_file import is_brush_file
+    if is_brush_file(path):
+        if parameters:
+            raise ModelError("parameters (overrides of .tir values) do not apply to a brush_ring file",
+                             field="parameters")
+        from judder.tire.brush_file import load_brush
+        return ring_from_brush(load_brush(path))
     P = load_tir(path)
     if parameters:
         P = P.replace(**parameters)
     return ring_parameters(P)
+
+
+def ring_from_brush(tire) -> RingParameters:
+    """The ring block of a brush-ring file (``judder.tire.brush_file``) as ``RingParameters``: the
+    sidewall's stiffness and damping as written (or derived there from a ``.tir``). The series
+    residual of the MF contact does not apply (the brush contact keeps its own tread and vertical
+    laws), so ``static``, ``ring_at_contact`` and ``residual`` hold the ring's own values."""
+    r = tire.ring
+    if r is None:
+        raise ModelError("the brush file has ring: rigid: a ring tyre needs its ring block", file=tire.file,
+                         field="ring")
+    k, d = r["stiffness"], r["damping"]
+    kk = (k["longitudinal"], k["lateral"], k["vertical"])
+    return RingParameters(
+        mass=r["mass"], inertia=tuple(r["inertia"]), stiffness=kk,
+        rot_stiffness=(k["camber"], k["windup"], k["yaw"]),
+        damping=(d["longitudinal"], d["lateral"], d["vertical"]),
+        rot_damping=(d["camber"], d["windup"], d["yaw"]), static=kk, ring_at_contact=kk, residual=kk,
+        radii=(tire.spec.unloaded_radius, tire.spec.unloaded_radius), fnomin=tire.spec.nominal_load)
 
 
 # --- the belt's mass is the tyre's: taken off the rim before validation ----------------------------

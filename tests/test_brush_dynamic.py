@@ -1,0 +1,130 @@
+"""The brush contact in time (``tire_brush``, BRIT) on the dynamic tyre rig, against its stationary
+twin BRST on the same grid, the closed-form transient of the brush (Pacejka, *Tire and Vehicle
+Dynamics*, ch. 3 and 7), a locked wheel and a cleat."""
+
+import math
+
+import numpy as np
+import pytest
+
+from judder.mbs.compile import compile_model
+from judder.rigs.tire_dynamic import _settle, cleat, rig_model
+from judder.solve.simulate import simulate
+from judder.tire import brst
+from judder.tire.brush_file import load_brush
+from judder.tire import default_tire_path
+
+BOOK = str(default_tire_path()).replace(".tir", ".brush.yaml")   # fitted: falling friction, 3 rows
+THEORY = """type: brush_ring
+unloaded_radius: 0.3 m
+ring: rigid
+brush: {half_length: 0.07 m, stiffness: [3.0e7, 2.0e7], pressure: parabolic, elements: 100}
+friction: {static: 1.0, sliding: 1.0}
+vertical: {stiffness: 200 kN/m}
+"""
+
+
+def _run(f, t_end, step, **kw):
+    model, _ = rig_model(f, **kw)
+    cm = compile_model(model)
+    return simulate(cm, t_end=t_end, step=step, output_rate=min(1.0 / step, 20000.0), y0=_settle(cm),
+                    progress=False)
+
+
+@pytest.mark.parametrize("alpha_deg, drive, gamma_deg", [(0.0, 250.0, 0.0), (3.0, 0.0, 0.0),
+                                                          (2.0, -400.0, 0.0), (1.0, 0.0, 3.0)])
+def test_steady_state_equals_brst_on_the_same_grid(alpha_deg, drive, gamma_deg):
+    """Run to steady state (slip angle by the belt's lateral speed, longitudinal slip by a torque on
+    a wheel whose spin therefore settles, camber by the tilted spin axis), the contact forces equal
+    BRST at the measured load, slips and camber within 0.5 % of mu Fz (the issue's bound); the march
+    is BRST's node for node, so they agree far closer."""
+    speed = 15.0
+    g = math.radians(gamma_deg)
+    res = _run(BOOK, 0.25, 2.5e-4, speed=speed, fz=4000.0, drive_torque=drive,
+               spin_axis=(0.0, math.cos(g), math.sin(g)), tire={"elements": 40},
+               belt_vy={"type": "constant", "value": -speed * math.tan(math.radians(alpha_deg))})
+    tire = load_brush(BOOK)
+    bp = tire.bp.copy()
+    bp[brst.NX] = 40
+    bp[brst.K_YAW] = bp[brst.K_CAMBER] = 0.0
+    last = {k: float(res["tire." + k][-1]) for k in ("Fz", "kappa", "alpha", "gamma", "vx", "Fx", "Fy", "Mz")}
+    assert abs(last["gamma"] - g) < 1e-3
+    assert abs(res["tire.Fy"][-1] - res["tire.Fy"][-20]) < 1e-3 * last["Fz"]     # settled
+    r = brst.evaluate(bp, last["Fz"], kappa=last["kappa"], alpha=last["alpha"], gamma=last["gamma"], vx=last["vx"])
+    mu_fz = tire.spec.friction.static * last["Fz"]
+    for k in ("Fx", "Fy"):
+        assert abs(last[k] - float(r[k])) < 0.005 * mu_fz, (k, last[k], float(r[k]))
+        assert abs(last[k] - float(r[k])) < 1e-3 * mu_fz
+    assert abs(last["Mz"] - float(r["Mz"])) < 0.005 * mu_fz * float(r["half_length"])
+    if drive:
+        assert abs(last["Fx"]) > 100.0          # a real longitudinal slip
+    if alpha_deg:
+        assert abs(last["Fy"]) > 300.0
+
+
+def test_lateral_step_follows_the_brush_transient(tmp_path):
+    """A slip-angle step in adhesion on a rigid ring: elements entering after the step carry the
+    new profile, older ones the slip since, so ``e_y = -tan(alpha) min(a - x, s)`` and
+    ``F/F_ss = s/a - s^2/(4 a^2)`` for ``s < 2a``, 1 after (s the distance rolled): a relaxation
+    length ``F_ss / (dF/ds)(0) = a``. The upwind grid smears the kink, and less with a finer step."""
+    f = tmp_path / "theory.yaml"
+    f.write_text(THEORY)
+    speed, ts = 20.0, 0.01
+    alpha = math.radians(0.02)            # theta sigma 0.006: adhesion nearly to the trailing edge
+    dev = []
+    for step in (1e-4, 2.5e-5):
+        res = _run(str(f), ts + 0.02, step, speed=speed, fz=4000.0,
+                   belt_vy={"type": "step", "time": ts, "before": 0.0, "after": -speed * math.tan(alpha)})
+        t, fy = res.t, res["tire.Fy"]
+        a = float(res["tire.half_length"][-1])
+        s = (t - ts) * speed
+        after = t > ts
+        theory = np.where(s < 2 * a, s / a - s * s / (4 * a * a), 1.0)
+        dev.append(float(np.max(np.abs(fy[after] / fy[-1] - theory[after]))))
+        # relaxation length from the first half of the patch's renewal (the exact law's slope fitted)
+        sel = after & (s > 0.05 * a) & (s < 0.5 * a)
+        x = s[sel] - s[sel] ** 2 / (4 * a)
+        sigma = 1.0 / float(np.sum(x * fy[sel] / fy[-1]) / np.sum(x * x))
+        assert sigma == pytest.approx(a, rel=0.02 if step < 1e-4 else 0.06)
+        assert fy[-1] == pytest.approx(-2 * 2e7 * a * a * math.tan(alpha), rel=0.01)   # C_alpha = 2 c a^2
+    assert dev[1] < 0.01
+    assert dev[1] < dev[0]
+
+
+def test_locked_wheel_slides_at_the_sliding_level_without_chatter():
+    """A wheel held by a brake stronger than the road: it stops spinning and stays stopped, every
+    element slides at the belt speed, and Fx settles at the falling law's level there,
+    ``mu(v) = mu_sl + (mu_st - mu_sl) exp(-v/v_d)``, times Fz and the pressure factor, steadily."""
+    speed = 10.0
+    model, op = rig_model(BOOK, speed=speed, fz=4000.0, tire={"elements": 40})
+    d = model.model_dump(mode="json")
+    d["elements"]["brake"] = {"type": "disc_brake", "i": "hub", "j": "wheel", "position": [0, 0, op["z0"]],
+                              "orientation": {"z_axis": [0, 1, 0]}, "value": 3000.0}
+    from judder.model.schema import Model
+    cm = compile_model(Model.model_validate(d))
+    res = simulate(cm, t_end=0.4, step=2.5e-4, output_rate=4000.0, y0=_settle(cm), progress=False)
+    tail = res.t > 0.3
+    assert np.max(np.abs(res["tire.omega"][tail])) < 1e-3
+    fx, fz = res["tire.Fx"][tail], res["tire.Fz"][tail]
+    assert np.all(res["tire.adhesion"][tail] == 0.0)
+    fr = load_brush(BOOK).spec.friction
+    mu_v = fr.sliding + (fr.static - fr.sliding) * math.exp(-speed / fr.decay_speed)
+    ratio = -fx / fz
+    assert np.std(ratio) < 1e-4 * np.mean(ratio)        # no chatter
+    # the pressure factor (1 + k_p)/(1 + k_p p/p_ref) varies along the patch: bounded by its extremes
+    assert 0.5 * mu_v < np.mean(ratio) < 1.5 * mu_v
+    assert np.mean(ratio) < fr.static
+
+
+@pytest.mark.parametrize("speed_kmh", [10.0, 60.0])
+def test_cleat_gives_a_finite_filtered_force(speed_kmh):
+    """A 1 x 2 cm cleat under the held hub: forces stay finite, the contact force rises by less
+    than the point follower's ``kz h`` (the flanks and the wheel filter it) and returns to the
+    rolling value."""
+    r = cleat(BOOK, speed=speed_kmh / 3.6, fz=4000.0, height=0.01, length=0.02, step=2.5e-4)
+    res = r["result"]
+    for k in ("tire.Fz", "tire.Fx", "actuator.force", "slide.fx"):
+        assert np.all(np.isfinite(res[k]))
+    assert 0.0 < r["contact_fz_rise"] < r["point_follower_rise"]
+    assert abs(r["fz_after"] - r["fz_rolling"]) < 0.02 * r["fz_rolling"]
+    assert max(abs(v) for v in r["spindle_fx_range"]) < 3.0 * r["fz_rolling"]
