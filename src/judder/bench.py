@@ -365,6 +365,50 @@ def bench_tire(n: int = 200000, repeats: int = 5) -> dict:
             "cpu_median_ns_per_evaluation": cpu_median, "version": version, "evaluations": n, "repeats": repeats}
 
 
+def bench_tire_brush(v_end_kmh: float = 120.0, n: int = 8, calls: int = 2000) -> dict:
+    """The brush-ring tyre (``tire_brush``): ns per evaluation of one contact in the compiled
+    right-hand side (``n`` of them on a wheel, minus the model without), on the car's grid (24 x 2)
+    and the shipped file's (81 x 3); and its cost per tyre per global step on the car: the judder run
+    (to ``v_end_kmh``) on the brush car and on the ring car with the MF contact, back to back, their
+    loop walls' difference over steps and the four tyres (so the brush's cost above the MF contact's;
+    the belts, sidewalls and everything else are the same)."""
+    from judder.mbs.compile import compile_model
+    from judder.model.schema import Model
+    from judder.tire import default_tire_path
+    bodies = {"b": {"mass": 10.0, "inertia": [0.3, 0.5, 0.3], "com": [0, 0, 0.0], "velocity": [20.0, 0.2, 0],
+                    "angular_velocity": [0.0, 66.0, 0.1]}}
+
+    def per_call(elements) -> float:
+        cm = compile_model(Model.model_validate({"bodies": bodies, "elements": elements}))
+        W = cm.work()
+        y = cm.y0.copy()
+        ydot = np.empty(cm.n)
+        cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, 10)
+        best = np.inf
+        for _ in range(5):
+            t1 = time.perf_counter()
+            cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, calls)
+            best = min(best, (time.perf_counter() - t1) / calls)
+        return best
+    base = per_call({})
+    tire = {"type": "tire_brush", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29]}
+    kernel = {}
+    for nx, nr in ((24, 2), (81, 3)):
+        t = per_call({f"t{k}": dict(tire, elements=nx, rows=nr) for k in range(n)})
+        kernel[f"{nx}x{nr}"] = (t - base) / n * 1e9
+    runs = {}
+    for name in ("ring", "brush", "ring", "brush"):      # alternated; the best of each kept
+        r = bench_judder(v_end_kmh, {"parameters.tire_model": name})
+        if name not in runs or r["loop_wall_s"] < runs[name]["loop_wall_s"]:
+            runs[name] = r
+    steps = runs["brush"]["stats"]["steps"]
+    per_step = (runs["brush"]["loop_wall_s"] - runs["ring"]["loop_wall_s"]) / (4 * steps) * 1e6
+    return {"ns_per_evaluation": kernel, "us_per_tyre_per_step_above_mf": per_step, "target_us": 10.0,
+            "steps": steps, "v_end_kmh": v_end_kmh,
+            "real_time_factor": {k: v["real_time_factor"] for k, v in runs.items()},
+            "loop_wall_s": {k: v["loop_wall_s"] for k, v in runs.items()}}
+
+
 def bench_judder(v_end_kmh: float = 70.0, overrides: dict | None = None, model=None) -> dict:
     """The judder run on ``model`` (default: the shipped car) with model ``overrides`` (e.g.
     ``{"parameters.steering_type": "hydraulic"}``)."""
@@ -581,8 +625,26 @@ def register(app: typer.Typer) -> None:
         emit(res, as_json, _study_text(res))
 
     @bench.command("tire")
-    def tire_cmd(as_json: bool = typer.Option(False, "--json")):
-        """One Magic Formula evaluation (combined slip, all forces and moments), per shipped file."""
+    def tire_cmd(model: str = typer.Option("mf", "--model", help="mf (the Magic Formula, per shipped file) or "
+                                           "brush_ring (the brush contact in time, per evaluation and per step)"),
+                 v_end_kmh: float = typer.Option(120.0, "--v-end", help="brush_ring: end speed of the judder runs "
+                                                 "[km/h] (70: the full run)"),
+                 as_json: bool = typer.Option(False, "--json")):
+        """One Magic Formula evaluation (combined slip, all forces and moments), per shipped file; or
+        the brush-ring tyre's cost (--model brush_ring)."""
+        from judder.errors import ModelError
+        if model == "brush_ring":
+            if not 20.0 <= v_end_kmh < 180.0:
+                raise ModelError(f"must be in [20, 180) km/h, got {v_end_kmh:g}", field="--v-end")
+            res = bench_tire_brush(v_end_kmh)
+            emit(res, as_json, "brush-ring tyre:\n" + "\n".join(
+                f"  {k:6s} grid {v:8.0f} ns per evaluation" for k, v in res["ns_per_evaluation"].items())
+                + f"\n  on the car: {res['us_per_tyre_per_step_above_mf']:.2f} us per tyre per step above the MF"
+                f" contact (target {res['target_us']:.0f}); real-time factor brush {res['real_time_factor']['brush']:.2f},"
+                f" ring + MF {res['real_time_factor']['ring']:.2f}")
+            return
+        if model != "mf":
+            raise ModelError(f"unknown model {model!r}; one of mf, brush_ring", field="--model")
         res = bench_tire()
         emit(res, as_json, "ns per Magic Formula evaluation:\n" + "\n".join(
             f"  {k:34s} {v:8.1f} ns" for k, v in res["ns_per_evaluation"].items()))

@@ -169,6 +169,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
     res = np.empty(B.N_OUT)
     el = np.empty(4)
     fr = np.empty(B.N_FRICTION)
+    pn = np.empty(400)          # the line load per node (elements <= 400), the same in every row
     beta = loc[0]
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
@@ -235,6 +236,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
         dx = 2.0 * ha / nx
         fwd = vbelt >= 0.0
         av = abs(vbelt)
+        for kn in range(nx):
+            pn[kn] = fz * S.shape(bp, (ha - (kn + 0.5) * dx) / ha) / ha * wrow
         fxs = fys = mzs = mxs = mys = 0.0
         stick = 0.0
         n_nu = 0
@@ -249,7 +252,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                 x = ha - (kn + 0.5) * dx
                 dl = abs(x_prev - x)
                 xm = 0.5 * (x + x_prev)
-                p = fz * S.shape(bp, x / ha) / ha * wrow
+                p = pn[kn]
                 i = st + 2 * (j * nx + kn)
                 if beta > 0.0:
                     ax_ = loc[1 + i]

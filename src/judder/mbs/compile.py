@@ -118,7 +118,7 @@ class CompiledModel:
         du = np.zeros(0)
         f0 = np.empty(self.n)
         self.code.f_eval(float(t), y, self.M, W, du, f0)
-        J = np.empty((self.n, self.n))
+        J = np.zeros((self.n, self.n))      # zeros outside the pattern (kernels.jacobian)
         self.code.jacobian(float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr, self.ridx,
                            self.JG, J)
         return J

@@ -58,7 +58,6 @@ def fd_jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, J):
     yp = y.copy()
     f1 = np.empty(n)
     hs = np.empty(n)
-    J[:, :] = 0.0
     for c in range(cptr.shape[0] - 1):
         for q in range(cptr[c], cptr[c + 1]):
             j = cidx[q]
@@ -115,7 +114,6 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
     R = np.empty((3, 3))
     ng = gsel.shape[0]
     if ng == 0:
-        J[:, :] = 0.0
         ng = gptr.shape[0] - 1
     for gg in range(ng):
         g = gsel[gg] if gsel.shape[0] > 0 else gg
@@ -142,7 +140,9 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
 @njit(cache=True)
 def jacobian(t, y, M, W, du, f0, typ, cptr, cidx, rptr, ridx, JG, J):
     """The grouped Jacobian when the model provides groups, else the coloured one. Returns the
-    number of right-hand-side evaluations it took."""
+    number of right-hand-side evaluations it took. Only the entries of the sparsity pattern are
+    written: ``J`` must hold zeros elsewhere (callers allocate it with ``np.zeros``; zeroing a
+    dense J at every renewal was 10 % of a brush-tyre car's run)."""
     if JG.gptr.shape[0] > 1:
         fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, np.zeros(0, dtype=np.int64))
         return JG.gptr.shape[0] - 1 + JG.gcols.shape[0]

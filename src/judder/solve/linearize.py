@@ -121,7 +121,7 @@ def full_jacobian(cm: CompiledModel, y: np.ndarray, t: float = 0.0, W=None) -> n
     du = np.zeros(0)
     f0 = np.empty(cm.n)
     cm.code.f_eval(float(t), y, cm.M, W, du, f0)
-    J = np.empty((cm.n, cm.n))                   # CompiledModel.jacobian with these steps
+    J = np.zeros((cm.n, cm.n))                   # CompiledModel.jacobian with these steps
     cm.code.jacobian(float(t), y, cm.M, W, du, f0, typ, cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, J)
     yb = y.copy()
     for j in range(cm.n):

@@ -239,6 +239,26 @@ def newton_workspace(cm: CompiledModel, local: bool = False) -> NewtonWorkspace:
         **massless_workspace(cm.M.bodies, nb, cm.n))
 
 
+def jacobian_columns(cm: CompiledModel, lidx: np.ndarray) -> tuple:
+    """``(cptr, cidx, JG)`` of ``cm`` without the columns of the states solved by their elements
+    (local integration): those states leave the Newton solve, so their Jacobian columns are never
+    read, and a brush tyre's tread would otherwise cost one evaluation per state at every renewal."""
+    if lidx.shape[0] == 0:
+        return cm.cptr, cm.cidx, cm.JG
+    drop = np.zeros(cm.n, dtype=bool)
+    drop[lidx] = True
+
+    def filtered(ptr, idx, keep_empty):
+        lists = [[c for c in idx[ptr[k]:ptr[k + 1]] if not drop[c]] for k in range(len(ptr) - 1)]
+        return _csr([v for v in lists if v or keep_empty])
+    cptr, cidx = filtered(cm.cptr, cm.cidx, False)
+    JG = cm.JG
+    if len(JG.gptr) > 1:        # groups stay (partial renewals index them), emptied of those columns
+        gptr, gcols = filtered(JG.gptr, JG.gcols, True)
+        JG = JG._replace(gptr=gptr, gcols=gcols)
+    return cptr, cidx, JG
+
+
 def _csr(lists) -> tuple[np.ndarray, np.ndarray]:
     ptr = np.concatenate([[0], np.cumsum([len(v) for v in lists])]).astype(np.int64)
     idx = np.asarray([x for v in lists for x in v], dtype=np.int64)
@@ -342,8 +362,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     # and the sensor samples' count (error-controlled steps)
     hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     yold = np.zeros((5, max(n, len(cm.channel_names))))
-    J = np.empty((n, n))
+    J = np.zeros((n, n))        # zeros outside the sparsity pattern: the Jacobian writes only that
     NW = newton_workspace(cm, local=opt.local)
+    cptr, cidx, JG = jacobian_columns(cm, NW.lidx)
     stats = np.zeros(N_STATS, dtype=np.int64)
     if opt.step_control not in ("fixed", "error"):
         raise ModelError(f"step_control must be 'fixed' or 'error', got {opt.step_control!r}",
@@ -362,8 +383,8 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                              f"{dt_out} s", field="controller.dt")
     # first call compiles or loads the cached loop; kept out of the timed run
     tc = _time.perf_counter()
-    code.integrate(float(ts[0]), yn, ynm1, yold, hist, J, NW, ts[:0], h, order, M, W, cm.typ, cm.sc, cm.cptr,
-                   cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
+    code.integrate(float(ts[0]), yn, ynm1, yold, hist, J, NW, ts[:0], h, order, M, W, cm.typ, cm.sc, cptr,
+                   cidx, cm.rptr, cm.ridx, JG, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
     compile_s = _time.perf_counter() - tc
     wall0 = _time.perf_counter()
     bar = _progress_bar(progress)
@@ -380,7 +401,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                 _apply_control(cm, M, controller(t, yn, cm), t, control_log)
             Yc = Y[k:k1] if store_states else Y
             t = code.integrate(t, yn, ynm1, yold, hist, J, NW, ts[k:k1], h, order, M, W, cm.typ, cm.sc,
-                               cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
+                               cptr, cidx, cm.rptr, cm.ridx, JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
                                stats)
             if stats[ST_STATUS] != 0:
                 worst = int(stats[ST_WORST])

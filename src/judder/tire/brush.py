@@ -92,7 +92,7 @@ def friction(s, p, fr):
     mu_sl = fr[F_MU_SL]
     vd = fr[F_V_D]
     if vd > 0.0 and mu_st != mu_sl:
-        ex = math.exp(-s / vd)
+        ex = math.exp(-s / vd) if s > 0.0 else 1.0     # a sticking element: no exp
         mv = mu_sl + (mu_st - mu_sl) * ex
         dmv = -(mu_st - mu_sl) / vd * ex
     else:
@@ -180,7 +180,7 @@ def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
     k0 = kx
     k1 = ky / (ry * ry)
     status = OK
-    mu0, _, _ = friction(0.0, max(p, 0.0), fr)
+    mu0, dmu0, _ = friction(0.0, max(p, 0.0), fr)
     for i in range(N_OUT):
         out[i] = 0.0
     if p <= 0.0:   # out of contact: no stress, the tip follows the base's spring and damper back
@@ -199,7 +199,7 @@ def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
         return status
     tn = math.sqrt(t0 * t0 + t1 * t1)
     lim0 = mu0 * p
-    unique = slide_speed_unique(min(k0, k1), p, fr)
+    unique = min(k0, k1) + p * min(dmu0, 0.0) > 0.0     # slide_speed_unique, with mu0's own slope
     s = 0.0
     if tn > lim0:
         # outside the static limit: slide; H(0) < 0 <= H(s_max), one root for the convex law

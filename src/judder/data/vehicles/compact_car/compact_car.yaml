@@ -21,7 +21,7 @@ parameters:
   rack_backlash: 0.1 mm
   hands: held
   steering_type: manual           # manual | hydraulic | electric (template steering_<type>.yaml)
-  tire_model: mf                  # mf | ring: Magic Formula or rigid ring + MF contact (tyre_<model>.yaml)
+  tire_model: mf                  # mf | ring | brush: Magic Formula, rigid ring + MF contact, or brush-ring (tyre_<model>.yaml)
   # trim: static forces at the design pose (curb + driver), from judder.vehicle.car.trim()
   front_spring_preload: 4041.9 N
   rear_spring_preload: 2781.3 N

@@ -20,7 +20,7 @@ parameters:
   arm_mount: body               # what the lower-arm bushes hold on to (^name): the body, or a subframe
   gbush_x_bouc_wen: {file: bushings/gbush_x_bouc_wen.csv}   # G-bush soft axis (the fore-aft compliance)
   gbush_x_dynamic: {file: bushings/gbush_x_dynamic.csv}
-  tire_model: mf                # mf | ring: the tyre template tyre_<model>.yaml (docs/vehicle.md)
+  tire_model: mf                # mf | ring | brush: the tyre template tyre_<model>.yaml (docs/vehicle.md)
 
 role:                           # what judder.vehicle.view finds here (axle from the subsystem entry)
   kind: corner

@@ -10,7 +10,7 @@ parameters:
   damper_scale: 1.0
   damper_extension: {}               # a table {velocity: [m/s], force: [N]} replaces the coefficients ({}: none)
   damper_compression: {}
-  tire_model: mf                # mf | ring: the tyre template tyre_<model>.yaml (docs/vehicle.md)
+  tire_model: mf                # mf | ring | brush: the tyre template tyre_<model>.yaml (docs/vehicle.md)
 
 role:                           # what judder.vehicle.view finds here (axle from the subsystem entry)
   kind: corner
