@@ -115,8 +115,8 @@ def test_ring_car_runs_the_judder_maneuver():
 
 
 def test_unknown_tire_model_is_a_one_line_error():
-    with pytest.raises(ModelError, match="tyre_brush") as e:
-        load_car({"parameters.tire_model": "brush"})
+    with pytest.raises(ModelError, match="tyre_swift") as e:
+        load_car({"parameters.tire_model": "swift"})
     assert "\n" not in str(e.value)
 
 

@@ -155,7 +155,7 @@ def test_grouped_jacobian_equals_coloured_one(car):
     W = car.work()
     du, f0 = np.zeros(0), np.empty(car.n)
     car.code.f_eval(0.0, y, car.M, W, du, f0)
-    J1, J2 = np.empty((car.n, car.n)), np.empty((car.n, car.n))
+    J1, J2 = np.zeros((car.n, car.n)), np.zeros((car.n, car.n))     # the pattern is written, the rest stays 0
     car.code.fd_jacobian(0.0, y, car.M, W, du, f0, car.typ, car.cptr, car.cidx, car.rptr, car.ridx, J1)
     car.code.fd_jacobian_grouped(0.0, y, car.M, W, du, car.typ, car.JG, car.rptr, car.ridx, J2,
                                  np.zeros(0, dtype=np.int64))
