@@ -128,3 +128,58 @@ def test_cleat_gives_a_finite_filtered_force(speed_kmh):
     assert 0.0 < r["contact_fz_rise"] < r["point_follower_rise"]
     assert abs(r["fz_after"] - r["fz_rolling"]) < 0.02 * r["fz_rolling"]
     assert max(abs(v) for v in r["spindle_fx_range"]) < 3.0 * r["fz_rolling"]
+
+
+def _modes(f, **kw):
+    from judder.analysis.linear import modes
+    from judder.solve.linearize import linearize
+    from judder.solve.statics import equilibrium
+    model, op = rig_model(f, speed=0.0, ring=True, tire={"elements": 24, "rows": 2}, **kw)
+    cm = compile_model(model)
+    st = equilibrium(cm)
+    assert st.success
+    return modes(linearize(cm, st.y, inputs=[], outputs=[]), f_min=5.0, f_max=300.0), cm, st.y
+
+
+def test_ring_modes_on_a_fixed_rim_are_the_files_frequencies():
+    """The belt of the brush file's ring block on a locked rim, road free (no load): its six modes
+    are the ring's own, i.e. the .tir's FREQ_* the block was derived from."""
+    from judder.tire.params import load_tir
+    P = load_tir(default_tire_path())
+    ms, _, _ = _modes(BOOK, fz=0.0, bearing="fixed", road={"height": -0.05})   # the road 5 cm below
+    got = sorted((m.direction, m.frequency_hz) for m in ms if m.body == "belt")
+    want = sorted([("x", P["FREQ_LONG"]), ("z", P["FREQ_LONG"]), ("y", P["FREQ_LAT"]), ("rx", P["FREQ_YAW"]),
+                   ("rz", P["FREQ_YAW"]), ("ry", P["FREQ_WINDUP"])])
+    # vertically the rim is held by the rig's hub actuator (1e8 N/m under rim and hub): the belt's z
+    # mode is the lower one of belt - sidewall - rim and hub - actuator
+    from judder.rigs.tire_dynamic import ACT_K, BRUSH_RIM, HUB_MASS
+    kz, mb = load_brush(BOOK).ring["stiffness"]["vertical"], load_brush(BOOK).ring["mass"]
+    M = np.diag([mb, BRUSH_RIM[0] + HUB_MASS])
+    K = np.array([[kz, -kz], [-kz, kz + ACT_K]])
+    fz2 = np.sqrt(np.min(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
+    want = [(d, fz2 if d == "z" else f) for d, f in want]
+    assert [g[0] for g in got] == [w[0] for w in want]
+    assert np.allclose([g[1] for g in got], [w[1] for w in want], rtol=1e-3)
+
+
+def test_windup_mode_with_the_rim_free_and_the_patch_sticking():
+    """The car's front rim (Iyy 0.40 kg m^2 after the belt's 0.6) on a free axle, standing on the
+    brush at 4 kN, the patch sticking: the rim-and-belt rotation mode against the patch lies in the
+    20-35 Hz band paper S gives for a free rim (34.7 Hz here), and equals the 3-DOF closed form
+    (rim rotation, belt rotation and fore-aft) with the stuck tread's stiffness ``c_px 2a`` at the
+    contact, the force at ``Rl`` below the belt centre and the base moved by ``Re`` per radian."""
+    ms, cm, y = _modes(BOOK, fz=4000.0)
+    rot = [m for m in ms if m.participation.get("wheel", {}).get("ry", 0) > 0.2]
+    f = min(m.frequency_hz for m in rot)
+    assert 20.0 < f < 35.0
+    tire = load_brush(BOOK)
+    e = next(e for e in cm.elements if e.name == "tire")
+    out = dict(zip(e.output_names, cm.element_outputs(0.0, y)[e.outputs]))
+    kc = tire.bp[brst.CPX] * 2.0 * out["half_length"]
+    ring = tire.ring
+    kx, kw = ring["stiffness"]["longitudinal"], ring["stiffness"]["windup"]
+    rl, re = out["Rl"], out["Re"]
+    M = np.diag([0.40, ring["inertia"][1], ring["mass"]])
+    K = np.array([[kw, -kw, 0], [-kw, kw + kc * rl * re, -kc * rl], [0, -kc * re, kx + kc]])
+    f3 = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
+    assert f == pytest.approx(f3[0], rel=0.02)

@@ -53,7 +53,7 @@ def rig_model(tir: str | Path, *, speed: float, fz: float, hub_z=None, belt_vy=N
     if brush:
         B = load_brush(tir)
         P = B
-        op = brst.evaluate(B, fz=max(fz, 1.0), vx=speed)
+        op = brst.evaluate(B, fz=max(fz, 1.0), vx=max(speed, 1.0))     # Rl, Re: no speed law
         m = mass if mass is not None else BRUSH_RIM[0] + (B.ring["mass"] if B.ring and ring else 0.0)
         iyy = BRUSH_RIM[2] + (B.ring["inertia"][1] if B.ring and ring else 0.0)
         ixx = BRUSH_RIM[1] + (B.ring["inertia"][0] if B.ring and ring else 0.0)
