@@ -183,3 +183,25 @@ def test_windup_mode_with_the_rim_free_and_the_patch_sticking():
     K = np.array([[kw, -kw, 0], [-kw, kw + kc * rl * re, -kc * rl], [0, -kc * re, kx + kc]])
     f3 = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
     assert f == pytest.approx(f3[0], rel=0.02)
+
+
+def test_relaxation_length_with_the_ring_is_cornering_over_lateral_stiffness():
+    """With the ring's compliance in series with the tread the response is carcass-dominated and
+    near first order: the distance to 63 % of a slip step equals ``C_alpha / C_Fy``, the cornering
+    stiffness over the tyre's static lateral stiffness (tread and ring in series; Pacejka ch. 7),
+    both measured on the same rig: C_Fy at standstill at 1 mHz, C_alpha from the step's end."""
+    from judder.analysis.linear import frf
+    from judder.rigs.tire_dynamic import slip_step
+    from judder.solve.linearize import linearize
+    from judder.solve.statics import equilibrium
+    model, _ = rig_model(BOOK, speed=0.0, fz=4000.0, ring=True, bearing="fixed")
+    cm = compile_model(model)
+    lin = linearize(cm, equilibrium(cm).y, inputs=["belt_vy"], outputs=["tire.Fy"])
+    c_fy = abs(frf(lin, np.array([1e-3]))[0, 0, 0] * 2j * np.pi * 1e-3)
+    alpha, speed = math.radians(0.2), 20.0
+    r = slip_step(BOOK, speed=speed, fz=4000.0, alpha=alpha, ring=True)
+    c_alpha = abs(r["fy_after"]) / alpha
+    assert r["tau_63"] * speed == pytest.approx(c_alpha / c_fy, rel=0.05)
+    # the ring softens the tyre laterally far below the tread's own 2 c_py a
+    a = float(r["result"]["tire.half_length"][-1])
+    assert c_fy < 0.5 * load_brush(BOOK).bp[brst.CPY] * 2 * a

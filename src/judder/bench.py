@@ -367,7 +367,7 @@ def bench_tire(n: int = 200000, repeats: int = 5) -> dict:
 
 def bench_tire_brush(v_end_kmh: float = 120.0, n: int = 8, calls: int = 2000) -> dict:
     """The brush-ring tyre (``tire_brush``): ns per evaluation of one contact in the compiled
-    right-hand side (``n`` of them on a wheel, minus the model without), on the car's grid (24 x 2)
+    right-hand side (``n`` of them on a wheel, minus the model without), on the car's grid (24 x 3)
     and the shipped file's (81 x 3); and its cost per tyre per global step on the car: the judder run
     (to ``v_end_kmh``) on the brush car and on the ring car with the MF contact, back to back, their
     loop walls' difference over steps and the four tyres (so the brush's cost above the MF contact's;
@@ -393,7 +393,7 @@ def bench_tire_brush(v_end_kmh: float = 120.0, n: int = 8, calls: int = 2000) ->
     base = per_call({})
     tire = {"type": "tire_brush", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29]}
     kernel = {}
-    for nx, nr in ((24, 2), (81, 3)):
+    for nx, nr in ((24, 3), (81, 3)):
         t = per_call({f"t{k}": dict(tire, elements=nx, rows=nr) for k in range(n)})
         kernel[f"{nx}x{nr}"] = (t - base) / n * 1e9
     runs = {}

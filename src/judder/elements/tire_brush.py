@@ -264,7 +264,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                 heff = 1.0 / (1.0 / h_ + rr)
                 e0x = (ax_ / h_ + rr * eux) * heff
                 e0y = (ay_ / h_ + rr * euy) * heff
-                status = B.element_step(e0x, e0y, sl, vsx - psi * yj, vsy + psi * xm, heff, p, el, fr, res)
+                status = B.element_step_inline(e0x, e0y, sl, vsx - psi * yj, vsy + psi * xm, heff, p, el, fr, res)
                 if status == B.NON_UNIQUE:
                     n_nu += 1
                 eux = res[B.E_X]

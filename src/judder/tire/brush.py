@@ -85,7 +85,7 @@ def pack_friction(static: float, sliding: float, decay_speed: float = 1.0, press
                      hysteresis], dtype=np.float64)
 
 
-@_jit
+@njit(cache=True, error_model="numpy", inline="always")
 def friction(s, p, fr):
     """``(mu, dmu/ds, dmu/dp)`` of the falling friction law at slide speed ``s`` and line load ``p``."""
     mu_st = fr[F_MU_ST]
@@ -121,7 +121,7 @@ def slide_speed_unique(k_min, p, fr):
     return k_min + p * min_slope(p, fr) > 0.0
 
 
-@_jit
+@njit(cache=True, error_model="numpy", inline="always")
 def _h_fun(s, t0, t1, k0, k1, p, fr):
     """``H(s) = (sum (t_i/D_i)^2)^(-1/2) - 1`` with ``D_i = k_i s + mu(s) p``, and ``dH/ds``; H grows
     through its root where the slide speed is unique, and is linear in ``s`` for constant friction."""
@@ -134,7 +134,7 @@ def _h_fun(s, t0, t1, k0, k1, p, fr):
     return hval, -0.5 * sq ** -1.5 * dsq
 
 
-@_jit
+@njit(cache=True, error_model="numpy", inline="always")
 def _refine(lo, hi, t0, t1, k0, k1, p, fr):
     """The root of H in ``[lo, hi]`` (``H(lo) < 0 <= H(hi)``): Newton kept inside the bracket."""
     s = hi if lo <= 0.0 else 0.5 * (lo + hi)
@@ -159,8 +159,8 @@ def _refine(lo, hi, t0, t1, k0, k1, p, fr):
     return s, False
 
 
-@_jit
-def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
+@njit(cache=True, error_model="numpy", inline="always")
+def _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, scan_sticking):
     """One implicit step of one tread element; writes ``out`` (slots above), returns the status.
 
     ``e_x, e_y`` the deflection at the step start [m], ``sliding`` its flag (0/1), ``vs`` the base's
@@ -206,9 +206,11 @@ def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
         s, ok = _refine(0.0, tn / min(k0, k1), t0, t1, k0, k1, p, fr)
         if not ok:
             status = NOT_CONVERGED
-    elif not unique and tn > 0.0:
+    elif not unique and tn > 0.0 and (sliding != 0.0 or scan_sticking):
         # inside the limit: sticking is a solution; with a steep fall of friction sliding may be one
-        # too (H dips below zero). Scan up, on a grid fine near s = 0, for H < 0.
+        # too (H dips below zero). Scan up, on a grid fine near s = 0, for H < 0. A sticking
+        # element sticks on whatever the scan finds: without ``scan_sticking`` only its report of
+        # NON_UNIQUE is skipped (the 64 evaluations were most of a stuck element's cost).
         s_max = tn / min(k0, k1)
         s_neg = -1.0
         for k in range(1, _N_GRID + 1):
@@ -274,3 +276,17 @@ def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
     out[DT_DP_X] = b0 * dm_p
     out[DT_DP_Y] = b1 * dm_p * ry
     return status
+
+
+# BRST calls element_step; the dynamic tyre's kernel takes it inlined (a call with array arguments
+# costs Numba's reference counting on each)
+@_jit
+def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
+    """``_step`` reporting every non-unique step (BRST's diagnostics)."""
+    return _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, True)
+
+
+@njit(error_model="numpy", inline="always")
+def element_step_inline(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
+    """``_step`` inlined, a stuck element's non-uniqueness not reported (the dynamic tyre)."""
+    return _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, False)
