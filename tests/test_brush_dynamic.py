@@ -91,12 +91,16 @@ def test_lateral_step_follows_the_brush_transient(tmp_path):
     assert dev[1] < dev[0]
 
 
-def test_locked_wheel_slides_at_the_sliding_level_without_chatter():
-    """A wheel held by a brake stronger than the road: it stops spinning and stays stopped, every
-    element slides at the belt speed, and Fx settles at the falling law's level there,
-    ``mu(v) = mu_sl + (mu_st - mu_sl) exp(-v/v_d)``, times Fz and the pressure factor, steadily."""
+def test_locked_wheel_slides_at_the_sliding_level_without_chatter(tmp_path):
+    """A wheel held by a brake stronger than the road (a falling friction law, 1.1 static, 0.8
+    sliding, 3 m/s decay): it stops spinning and stays stopped, every element slides at the belt
+    speed, and Fx settles at ``mu(v) Fz``, ``mu(v) = mu_sl + (mu_st - mu_sl) exp(-v/v_d)``, steadily."""
+    f = tmp_path / "falling.yaml"
+    f.write_text(THEORY.replace("friction: {static: 1.0, sliding: 1.0}",
+                                "friction: {static: 1.1, sliding: 0.8, decay_speed: 3 m/s}")
+                 .replace("pressure: parabolic", "pressure: parabolic, damping: [2000, 2000]"))
     speed = 10.0
-    model, op = rig_model(BOOK, speed=speed, fz=4000.0, tire={"elements": 40})
+    model, op = rig_model(str(f), speed=speed, fz=4000.0, tire={"elements": 40})
     d = model.model_dump(mode="json")
     d["elements"]["brake"] = {"type": "disc_brake", "i": "hub", "j": "wheel", "position": [0, 0, op["z0"]],
                               "orientation": {"z_axis": [0, 1, 0]}, "value": 3000.0}
@@ -104,16 +108,15 @@ def test_locked_wheel_slides_at_the_sliding_level_without_chatter():
     cm = compile_model(Model.model_validate(d))
     res = simulate(cm, t_end=0.4, step=2.5e-4, output_rate=4000.0, y0=_settle(cm), progress=False)
     tail = res.t > 0.3
-    assert np.max(np.abs(res["tire.omega"][tail])) < 1e-3
-    fx, fz = res["tire.Fx"][tail], res["tire.Fz"][tail]
+    assert np.max(np.abs(res["tire.omega"][tail])) < 1e-6
     assert np.all(res["tire.adhesion"][tail] == 0.0)
-    fr = load_brush(BOOK).spec.friction
-    mu_v = fr.sliding + (fr.static - fr.sliding) * math.exp(-speed / fr.decay_speed)
-    ratio = -fx / fz
-    assert np.std(ratio) < 1e-4 * np.mean(ratio)        # no chatter
-    # the pressure factor (1 + k_p)/(1 + k_p p/p_ref) varies along the patch: bounded by its extremes
-    assert 0.5 * mu_v < np.mean(ratio) < 1.5 * mu_v
-    assert np.mean(ratio) < fr.static
+    ratio = -res["tire.Fx"][tail] / res["tire.Fz"][tail]
+    mu_v = 0.8 + 0.3 * math.exp(-speed / 3.0)
+    assert np.std(ratio) < 1e-9                     # no chatter
+    # the shear sums the line load over the cells by the midpoint rule (as BRST): sum dx p = Fz (1 + 3e-4)
+    u = 1.0 - (np.arange(40) + 0.5) * 2.0 / 40
+    midpoint = float(np.sum(2.0 / 40 * 0.75 * (1.0 - u * u)))
+    assert np.mean(ratio) == pytest.approx(mu_v * midpoint, rel=1e-6)
 
 
 @pytest.mark.parametrize("speed_kmh", [10.0, 60.0])
