@@ -85,3 +85,45 @@ def test_dask_backend_without_the_extra_names_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import fails as if not installed
     with pytest.raises(StudyError, match=r"pip install 'judder\[dask\]'"):
         runner._run_dask(None, [], None, "tcp://127.0.0.1:1")
+
+
+# issue 19, session 7: a command imports its own command group only (the root lists which group
+# defines which command), and judder's version (importlib.metadata) is looked up for --version only
+def test_the_group_table_names_every_command_its_module_registers():
+    import importlib
+
+    import typer
+
+    from judder import cli
+    for mod, names in cli._GROUPS.items():
+        app = typer.Typer()
+        importlib.import_module(mod).register(app)
+        got = [c.name or c.callback.__name__.replace("_", "-") for c in app.registered_commands]
+        got += [g.name for g in app.registered_groups]
+        assert sorted(got) == sorted(names), mod
+
+
+@pytest.mark.parametrize("args,own", [
+    (("validate", str(CAR)), "judder.model.cli"),
+    (("--allow-outside", "tire", "--help"), "judder.tire.cli"),
+])
+def test_a_command_imports_only_its_own_group(args, own):
+    from judder import cli
+    others = tuple(m for m in cli._GROUPS if m != own)
+    probe = _PROBE.replace("{heavy!r}", repr(others + (own,)))
+    out = subprocess.run([sys.executable, "-c", probe, *args], capture_output=True, text=True, timeout=300)
+    line = [ln for ln in out.stdout.splitlines() if ln.startswith("LOADED")]
+    assert line, out.stdout + out.stderr
+    assert line[-1].split()[1:] == [own]
+
+
+def test_help_lists_every_group_without_the_version_lookup_and_version_still_prints():
+    from judder import cli
+    probe = _PROBE.replace("{heavy!r}", repr(("importlib.metadata",)))
+    out = subprocess.run([sys.executable, "-c", probe, "--help"], capture_output=True, text=True, timeout=300)
+    assert out.stdout.splitlines()[-1] == "LOADED"
+    for names in cli._GROUPS.values():
+        for name in names:
+            assert f" {name} " in out.stdout, name
+    out = subprocess.run([sys.executable, "-m", "judder.cli", "--version"], capture_output=True, text=True, timeout=300)
+    assert out.stdout.startswith("judder ") and out.returncode == 0

@@ -12,7 +12,6 @@ import sys
 
 import typer
 
-from judder import __version__
 from judder.errors import Interrupted, JudderError, ModelError, SimulationError, StudyError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -21,6 +20,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
 
 def _version_callback(value: bool) -> None:
     if value:
+        from judder import __version__   # importlib.metadata: 0.02-0.05 s, for --version only
         typer.echo(f"judder {__version__}")
         raise typer.Exit()
 
@@ -42,24 +42,40 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version_cal
 from judder.console import emit  # noqa: E402,F401  (the groups import it from judder.console)
 
 # --- sub-command registration: one line per group -------------------------------------------------
-# (each module defines `register(app)` adding its commands)
-_GROUPS = [
-    "judder.model.cli",
-    "judder.doe.cli",
-    "judder.tire.cli",
-    "judder.solve.cli",
-    "judder.bench",
-    "judder.demo",
-    "judder.vehicle.cli",
-    "judder.maneuvers.cli",
-    "judder.measurement.cli",
-    "judder.rigs.steering_cli",
-]
+# (each module defines `register(app)` adding its commands; the names it adds are listed so that a
+# command imports its own group only: importing all ten cost `judder validate` 0.02 s with .pyc
+# files, 0.06 s compiling them; tests/test_cli_groups.py checks the lists against what registers)
+_GROUPS = {
+    "judder.model.cli": ("validate",),
+    "judder.doe.cli": ("study", "rsm", "doe"),
+    "judder.tire.cli": ("tire",),
+    "judder.solve.cli": ("simulate", "statics", "modes", "frf", "paths"),
+    "judder.bench": ("bench",),
+    "judder.demo": ("demo",),
+    "judder.vehicle.cli": ("car",),
+    "judder.maneuvers.cli": ("run", "sweep", "btv-paths"),
+    "judder.measurement.cli": ("compare", "calibrate"),
+    "judder.rigs.steering_cli": ("steering",),
+}
+_registered: set[str] = set()
 
 
-def _register_groups() -> None:
+def _command_name(args: list[str]) -> str | None:
+    """The command word of ``args``: the first that is not an option (the root's options are flags)."""
+    return next((a for a in args if not a.startswith("-")), None)
+
+
+def _register_groups(args: list[str] | None = None) -> None:
+    """Register the group that defines the command in ``args``; every group for ``--help``, no
+    command or a word no group lists (click's "no such command" then names the close ones). Each
+    group once per process (``main`` may run many times in one)."""
     import importlib
-    for mod in _GROUPS:
+    name = _command_name(args) if args is not None else None
+    mods = [m for m, names in _GROUPS.items() if name in names] or list(_GROUPS)
+    for mod in mods:
+        if mod in _registered:
+            continue
+        _registered.add(mod)
         try:
             importlib.import_module(mod).register(app)
         except ModuleNotFoundError as exc:  # a group still being written must not break the others
@@ -125,7 +141,7 @@ def main() -> None:
     (where it stopped), 1 aborted."""
     from judder.blas import limit_blas_threads
     limit_blas_threads()      # one BLAS thread unless JUDDER_BLAS_THREADS says otherwise (judder.blas)
-    _register_groups()
+    _register_groups(sys.argv[1:])
     previous = _terminate_as_interrupt()
     as_json = "--json" in sys.argv
     ex = _click_exceptions()

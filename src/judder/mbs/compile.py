@@ -189,24 +189,26 @@ def _body_sc(bp: np.ndarray) -> np.ndarray:
 
 
 def _colour(pattern: np.ndarray):
-    """Greedy colouring of columns so that no two columns of one colour share a row."""
+    """Greedy colouring of columns so that no two columns of one colour share a row: each column,
+    most rows first, takes the lowest colour none of whose columns has one of its rows. One row
+    lookup per column over a rows x colours table (a test per colour took `judder validate` of the
+    car 0.015 s; the colours are the same)."""
     n = pattern.shape[0]
     rows_of = [np.flatnonzero(pattern[:, j]) for j in range(n)]
     colour = -np.ones(n, dtype=np.int64)
-    used_rows: list[np.ndarray] = []
+    used = np.zeros((n, 16), dtype=bool)        # used[r, c]: a column of colour c has row r
+    ncol = 0
     order = np.argsort([-len(r) for r in rows_of], kind="stable")
     for j in order:
-        for c, mask in enumerate(used_rows):
-            if not mask[rows_of[j]].any():
-                colour[j] = c
-                mask[rows_of[j]] = True
-                break
-        else:
-            m = np.zeros(n, dtype=bool)
-            m[rows_of[j]] = True
-            used_rows.append(m)
-            colour[j] = len(used_rows) - 1
-    ncol = len(used_rows)
+        r = rows_of[j]
+        free = np.flatnonzero(~used[r, :ncol].any(axis=0))
+        c = int(free[0]) if free.size else ncol
+        if c == ncol:
+            ncol += 1
+            if ncol > used.shape[1]:
+                used = np.concatenate([used, np.zeros_like(used)], axis=1)
+        used[r, c] = True
+        colour[j] = c
     cidx = np.concatenate([np.flatnonzero(colour == c) for c in range(ncol)]).astype(np.int64)
     cptr = np.zeros(ncol + 1, dtype=np.int64)
     cptr[1:] = np.cumsum([np.count_nonzero(colour == c) for c in range(ncol)])

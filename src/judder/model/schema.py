@@ -20,7 +20,7 @@ GROUND = "ground"
 
 class Strict(BaseModel):
     """Base of every schema object: unknown keys are errors, values are re-validated on assignment."""
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, defer_build=True)
 
 
 class Orientation(Strict):
