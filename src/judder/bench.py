@@ -215,31 +215,58 @@ _FIRST_STEP = ("from judder.model.examples import example_path; from judder.mode
                "simulate(cm, t_end=1e-3, step=5e-4, output_rate=1000.0, progress=False)")
 
 
+# the least a process using Numba's cache pays: import Numba, load one cached trivial function, call it
+# (Numba's typing and lowering registries, its BLAS check through scipy.linalg): the first-step figure
+# minus this is judder's own share
+_NUMBA_FLOOR = ("from numba import njit\nimport numpy as np\n\n\n@njit(cache=True)\ndef f(x):\n"
+                "    return x.sum()\n\n\nf(np.ones(3))\n")
+
+
 def bench_start(repeats: int = 3) -> dict:
     """Wall seconds of whole processes, the best of ``repeats`` (issue 19's figures): ``judder
     --help``, ``judder validate`` of the default car, and a Python process from launch to the first
-    steps of the cached quarter car (import, load, compile from the cache, integrate). Compiled code
-    is warmed first, so this measures a cached start, not a compile."""
+    steps of the cached quarter car (import, load, compile from the cache, integrate); beside them
+    ``numba_floor_s``, a process loading one cached trivial Numba function. Compiled code is warmed
+    first, so this measures a cached start, not a compile. Where ``PYTHONDONTWRITEBYTECODE`` is set
+    (every process then compiles judder's sources, 0.05-0.15 s), ``with_bytecode`` repeats the three
+    with ``.pyc`` files in a private folder, as an installed package (pip writes them) runs."""
+    import os
     import shutil
     import subprocess
     import sys
+    import tempfile
     exe = shutil.which("judder") or str(Path(sys.executable).with_name("judder"))
     cmds = {"help_s": [exe, "--help"],
             "validate_default_car_s": [exe, "validate", str(Path(__file__).parent / "data" / "vehicles" /
                                                             "compact_car" / "compact_car.yaml")],
             "first_step_small_model_s": [sys.executable, "-c", _FIRST_STEP]}
     subprocess.run(cmds["first_step_small_model_s"], check=True, capture_output=True)     # warm the cache
-    out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
-                 "repeats": repeats,
-                 # with it set and no .pyc files yet, every process compiles judder's sources (0.1-0.2 s)
-                 "dont_write_bytecode": bool(sys.flags.dont_write_bytecode)}
-    for name, cmd in cmds.items():
-        best = float("inf")
+    no_pyc = bool(os.environ.get("PYTHONDONTWRITEBYTECODE"))
+
+    def best(cmd, env=None, cwd=None) -> float:
+        b = float("inf")
         for _ in range(repeats):
             t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
-            best = min(best, time.perf_counter() - t0)
-        out[name] = best
+            subprocess.run(cmd, check=True, capture_output=True, env=env, cwd=cwd)
+            b = min(b, time.perf_counter() - t0)
+        return b
+
+    out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
+                 "repeats": repeats, "dont_write_bytecode": no_pyc}
+    for name, cmd in cmds.items():
+        out[name] = best(cmd)
+    with tempfile.TemporaryDirectory(prefix="judder-bench-start-") as tmp:
+        script = Path(tmp) / "numba_floor.py"
+        script.write_text(_NUMBA_FLOOR)
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
+        subprocess.run([sys.executable, str(script)], check=True, capture_output=True, env=env)   # compile once
+        out["numba_floor_s"] = best([sys.executable, str(script)], env=env)
+        if no_pyc:
+            env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+            env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pyc")
+            for cmd in cmds.values():                      # write the .pyc files
+                subprocess.run(cmd, check=True, capture_output=True, env=env)
+            out["with_bytecode"] = {name: best(cmd, env) for name, cmd in cmds.items()}
     return out
 
 
@@ -551,8 +578,11 @@ def register(app: typer.Typer) -> None:
         if repeats < 1:
             raise ModelError(f"must be at least 1, got {repeats}", field="--repeats")
         res = bench_start(repeats)
-        tg = res["targets_s"]
-        emit(res, as_json, "\n".join(f"{k[:-2]:26s} {res[k]:6.2f} s (target {tg[k]:.1f} s)" for k in tg))
+        tg, pyc = res["targets_s"], res.get("with_bytecode")
+        lines = [f"{k[:-2]:26s} {res[k]:6.2f} s (target {tg[k]:.1f} s)"
+                 + (f", {pyc[k]:.2f} s with .pyc files" if pyc else "") for k in tg]
+        lines.append(f"{'numba_floor (one cached fn)':26s} {res['numba_floor_s']:6.2f} s")
+        emit(res, as_json, "\n".join(lines))
 
     @bench.command("judder")
     def judder_cmd(v_end_kmh: float = typer.Option(70.0, "--v-end", help="End speed [km/h] (70: the full run)."),
