@@ -243,12 +243,14 @@ def bench_start(repeats: int = 3) -> dict:
     subprocess.run(cmds["first_step_small_model_s"], check=True, capture_output=True)     # warm the cache
     no_pyc = bool(os.environ.get("PYTHONDONTWRITEBYTECODE"))
 
-    def best(cmd, env=None, cwd=None) -> float:
+    def best(cmd, env=None) -> float:
         b = float("inf")
         for _ in range(repeats):
             t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True, env=env, cwd=cwd)
+            r = subprocess.run(cmd, capture_output=True, text=True, env=env)
             b = min(b, time.perf_counter() - t0)
+            if r.returncode:         # a failed command's time means nothing: say what it printed
+                raise RuntimeError(f"{' '.join(cmd[:2])} ... exited {r.returncode}: {r.stderr.strip()[-500:]}")
         return b
 
     out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
