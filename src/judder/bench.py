@@ -240,18 +240,20 @@ def bench_start(repeats: int = 3) -> dict:
             "validate_default_car_s": [exe, "validate", str(Path(__file__).parent / "data" / "vehicles" /
                                                             "compact_car" / "compact_car.yaml")],
             "first_step_small_model_s": [sys.executable, "-c", _FIRST_STEP]}
-    subprocess.run(cmds["first_step_small_model_s"], check=True, capture_output=True)     # warm the cache
     no_pyc = bool(os.environ.get("PYTHONDONTWRITEBYTECODE"))
 
+    def run(cmd, env=None) -> float:
+        t0 = time.perf_counter()
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        t = time.perf_counter() - t0
+        if r.returncode:             # a failed command's time means nothing: say what it printed
+            raise RuntimeError(f"{' '.join(cmd[:2])} ... exited {r.returncode}: {r.stderr.strip()[-500:]}")
+        return t
+
     def best(cmd, env=None) -> float:
-        b = float("inf")
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            r = subprocess.run(cmd, capture_output=True, text=True, env=env)
-            b = min(b, time.perf_counter() - t0)
-            if r.returncode:         # a failed command's time means nothing: say what it printed
-                raise RuntimeError(f"{' '.join(cmd[:2])} ... exited {r.returncode}: {r.stderr.strip()[-500:]}")
-        return b
+        return min(run(cmd, env) for _ in range(repeats))
+
+    run(cmds["first_step_small_model_s"])       # warm the cache
 
     out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
                  "repeats": repeats, "dont_write_bytecode": no_pyc}
@@ -261,13 +263,13 @@ def bench_start(repeats: int = 3) -> dict:
         script = Path(tmp) / "numba_floor.py"
         script.write_text(_NUMBA_FLOOR)
         env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba")}
-        subprocess.run([sys.executable, str(script)], check=True, capture_output=True, env=env)   # compile once
+        run([sys.executable, str(script)], env)         # compile once
         out["numba_floor_s"] = best([sys.executable, str(script)], env=env)
         if no_pyc:
             env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
             env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pyc")
             for cmd in cmds.values():                      # write the .pyc files
-                subprocess.run(cmd, check=True, capture_output=True, env=env)
+                run(cmd, env)
             out["with_bytecode"] = {name: best(cmd, env) for name, cmd in cmds.items()}
     return out
 

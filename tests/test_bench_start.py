@@ -1,0 +1,36 @@
+"""`judder bench start`: every figure measured from a process that succeeded, the Numba floor beside
+them, and the .pyc figures where PYTHONDONTWRITEBYTECODE is set (issue 19)."""
+
+import math
+
+import pytest
+
+from judder.bench import bench_start
+
+FIGURES = ("help_s", "validate_default_car_s", "first_step_small_model_s")
+
+
+@pytest.mark.parametrize("no_pyc", ["1", None])
+def test_bench_start_reports_every_figure(monkeypatch, no_pyc):
+    if no_pyc:
+        monkeypatch.setenv("PYTHONDONTWRITEBYTECODE", no_pyc)
+    else:
+        monkeypatch.delenv("PYTHONDONTWRITEBYTECODE", raising=False)
+        monkeypatch.setenv("PYTHONPYCACHEPREFIX", "/nonexistent-judder-test")   # writes nothing into src/
+    r = bench_start(repeats=1)
+    assert set(r["targets_s"]) == set(FIGURES)
+    for k in FIGURES + ("numba_floor_s",):
+        assert 0 < r[k] < math.inf, k
+    assert r["dont_write_bytecode"] is bool(no_pyc)
+    if no_pyc:
+        assert set(r["with_bytecode"]) == set(FIGURES)
+        assert all(0 < v < math.inf for v in r["with_bytecode"].values())
+    else:
+        assert "with_bytecode" not in r
+
+
+def test_a_failing_command_says_what_it_printed(monkeypatch):
+    import judder.bench as b
+    monkeypatch.setattr(b, "_FIRST_STEP", "import sys; sys.exit(' '.join(['no', 'model', 'here']))")
+    with pytest.raises(Exception, match="no model here"):
+        bench_start(repeats=1)
