@@ -185,8 +185,28 @@ def compiled_module():
     global _loaded
     if _loaded is not None:
         return _loaded
+    from judder.startup import gc_deferred
+    with gc_deferred():  # Numba's import and set-up: 0.05 s of cycle collections otherwise
+        mod = _load_module()
+    _loaded = mod
+    return mod
+
+
+def _numba_setup() -> None:
+    """What Numba does on the first call of any compiled function (its typing and lowering
+    registries, the BLAS check that imports scipy.linalg: 0.3 s), done here with the rest of the
+    set-up; left to that first call if Numba's internals move."""
+    try:
+        from numba.core.registry import cpu_target
+        cpu_target.target_context.refresh()
+    except (ImportError, AttributeError):
+        pass
+
+
+def _load_module():
     from judder.jit import activate
     activate()           # Numba now: the generated code's callees must be dispatchers (judder.jit)
+    _numba_setup()
     src = _source()
     # the name covers the generated text too: a process whose registry predates an edit writes a
     # module under another name instead of a stale one under the current name
@@ -206,5 +226,4 @@ def compiled_module():
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod
     spec.loader.exec_module(mod)
-    _loaded = mod
     return mod

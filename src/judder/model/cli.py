@@ -61,5 +61,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Check a model file and print a summary (bodies, elements by type, inputs, sensors, DOF)."""
         from judder.model.overrides import parse_set
-        summary = validate(model, parse_set(set_), allow_outside=allow_outside or None)
+        from judder.startup import gc_deferred
+        with gc_deferred():      # one model read: a start-up's allocations, no garbage worth collecting
+            summary = validate(model, parse_set(set_), allow_outside=allow_outside or None)
         emit(summary, as_json, _text(summary))
