@@ -20,7 +20,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
 
 def _version_callback(value: bool) -> None:
     if value:
-        from judder import __version__   # importlib.metadata: 0.02-0.05 s, for --version only
+        from judder import __version__  # importlib.metadata: 0.02-0.05 s, for --version only
         typer.echo(f"judder {__version__}")
         raise typer.Exit()
 
