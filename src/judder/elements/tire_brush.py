@@ -238,6 +238,12 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
         av = abs(vbelt)
         for kn in range(nx):
             pn[kn] = fz * S.shape(bp, (ha - (kn + 0.5) * dx) / ha) / ha * wrow
+        # the step's weights: the first node is half a cell from the edge, the others a cell apart
+        ih = 1.0 / h_
+        rr0 = av / (0.5 * dx)
+        rr1 = av / dx
+        heff0 = 1.0 / (ih + rr0)
+        heff1 = 1.0 / (ih + rr1)
         fxs = fys = mzs = mxs = mys = 0.0
         stick = 0.0
         n_nu = 0
@@ -250,7 +256,6 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
             for kk in range(nx):
                 kn = kk if fwd else nx - 1 - kk
                 x = ha - (kn + 0.5) * dx
-                dl = abs(x_prev - x)
                 xm = 0.5 * (x + x_prev)
                 p = pn[kn]
                 i = st + 2 * (j * nx + kn)
@@ -260,10 +265,10 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                 else:
                     ax_ = y[i]
                     ay_ = y[i + 1]
-                rr = av / dl
-                heff = 1.0 / (1.0 / h_ + rr)
-                e0x = (ax_ / h_ + rr * eux) * heff
-                e0y = (ay_ / h_ + rr * euy) * heff
+                rr = rr0 if kk == 0 else rr1
+                heff = heff0 if kk == 0 else heff1
+                e0x = (ax_ * ih + rr * eux) * heff
+                e0y = (ay_ * ih + rr * euy) * heff
                 status = B.element_step_inline(e0x, e0y, sl, vsx - psi * yj, vsy + psi * xm, heff, p, el, fr, res)
                 if status == B.NON_UNIQUE:
                     n_nu += 1

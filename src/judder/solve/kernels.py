@@ -117,6 +117,8 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
         ng = gptr.shape[0] - 1
     for gg in range(ng):
         g = gsel[gg] if gsel.shape[0] > 0 else gg
+        if gptr[g] == gptr[g + 1]:      # its columns all solved by their elements (simulate.jacobian_columns)
+            continue
         Mg = ModelArrays(M.nb, M.bodies, M.gravity, ipS, fpS, M.tab, rngS[g], M.sig_kind, M.sig_par, M.sig_tab)
         b0, b1 = gbptr[g], gbptr[g + 1]
         _group_eval(t, y, u, Mg, W, gbidx, b0, b1, f0)
@@ -176,7 +178,8 @@ def jacobian_part(t, y, M, W, du, typ, rptr, ridx, JG, J, RG, i):
     fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel)
     cost = 0
     for g in gsel:
-        cost += 1 + JG.gptr[g + 1] - JG.gptr[g]
+        if JG.gptr[g + 1] > JG.gptr[g]:
+            cost += 1 + JG.gptr[g + 1] - JG.gptr[g]
     return cost
 
 
