@@ -208,3 +208,64 @@ def test_relaxation_length_with_the_ring_is_cornering_over_lateral_stiffness():
     # the ring softens the tyre laterally far below the tread's own 2 c_py a
     a = float(r["result"]["tire.half_length"][-1])
     assert c_fy < 0.5 * load_brush(BOOK).bp[brst.CPY] * 2 * a
+
+
+def test_per_element_view_of_the_run_is_brsts_profile_at_steady_state():
+    """``node_outputs``: each node's deflection, stress and stick/slide at the end of a steady run
+    equal BRST's profile on the same grid at the measured operating point."""
+    from judder.rigs.tire_dynamic import tread_profile
+    speed = 15.0
+    res = _run(BOOK, 0.2, 2.5e-4, speed=speed, fz=4000.0, drive_torque=-300.0,
+               tire={"elements": 30, "node_outputs": True},
+               belt_vy={"type": "constant", "value": -speed * math.tan(math.radians(3.0))})
+    got = tread_profile(res)
+    bp = load_brush(BOOK).bp.copy()
+    bp[brst.NX] = 30
+    bp[brst.K_YAW] = bp[brst.K_CAMBER] = 0.0
+    last = {k: float(res["tire." + k][-1]) for k in ("Fz", "kappa", "alpha", "gamma", "vx")}
+    want = brst.profile(bp, last["Fz"], kappa=last["kappa"], alpha=last["alpha"], gamma=last["gamma"], vx=last["vx"])
+    assert got["e_y"].shape == (3, 30)
+    for q in ("x", "y", "p"):
+        assert np.allclose(got[q], want[q], rtol=1e-9, atol=1e-12)
+    # the spin is still settling under the brake torque (1e-5 of the slip): a run of 0.2 s
+    for q in ("e_x", "e_y", "tau_x", "tau_y"):
+        assert np.allclose(got[q], want[q], atol=1e-4 * np.max(np.abs(want[q])))
+    assert np.sum(got["sliding"] != want["sliding"]) <= 1
+    assert 0 < np.sum(got["sliding"]) < got["sliding"].size       # both stick and slide along the patch
+
+
+def test_bad_input_is_a_one_line_error_naming_the_field(tmp_path, monkeypatch, capsys):
+    from cli_run import run_main
+
+    from judder.errors import ModelError
+    from judder.model.schema import Model
+    body = {"w": {"mass": 10.0, "inertia": [0.3, 0.5, 0.3], "com": [0, 0, 0.29]}}
+
+    def model(**tire):
+        spec = {"type": "tire_brush", "wheel": "w", "center": [0, 0, 0.29], **tire}
+        return compile_model(Model.model_validate({"bodies": body, "elements": {"t": spec}}))
+    with pytest.raises(ModelError, match="not found") as e:
+        model(file=str(tmp_path / "none.brush.yaml"))
+    assert e.value.field == "elements.t.file"
+    with pytest.raises(ModelError, match="tire fit") as e:
+        model(tir=str(tmp_path / "x.tir"))
+    assert e.value.field == "elements.t.tir"
+    f = tmp_path / "rigid.yaml"
+    f.write_text(THEORY)
+    with pytest.raises(ModelError, match="rigid ring") as e:
+        model(file=str(f), ring_residual=True)
+    assert e.value.field == "elements.t.ring_residual"
+    for bad in ({"file": str(f), "tir": "x.tir"}, {"file": str(f), "elements": 1}, {"file": str(f), "rows": 20}):
+        with pytest.raises(Exception) as e:
+            model(**bad)
+        assert "elements.t" in str(e.value) or "t." in str(e.value)
+    # the command line: one line, status 2, and nothing written
+    png = tmp_path / "p.png"
+    code, out, err = run_main(monkeypatch, capsys, "tire", "rig", str(f), "--ring", "--profile", png)
+    assert code == 2 and "ring" in (out + err) and len((out + err).strip().splitlines()) <= 2 and not png.exists()
+    code, out, err = run_main(monkeypatch, capsys, "tire", "rig", str(default_tire_path()), "--profile", png)
+    assert code == 2 and "--profile" in (out + err) and not png.exists()
+    code, out, err = run_main(monkeypatch, capsys, "bench", "tire", "--model", "swift")
+    assert code == 2 and "--model" in (out + err)
+    code, out, err = run_main(monkeypatch, capsys, "tire", "rig", str(f), "--test", "slip-step", "--profile", png)
+    assert code == 0 and png.stat().st_size > 10000

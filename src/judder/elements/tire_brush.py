@@ -64,7 +64,9 @@ UNITS = ["N", "N", "N", "N*m", "N*m", "N*m", "", "rad", "rad", "m/s", "m/s", "m/
          "m", "m", "m", "", "m", "m", "m", "", ""]
 N_OUT = len(OUTPUTS)
 ODE_STEP = 1e-7          # s: the tread's rate outside the integrator (statics, linearisation)
-N_IP = 8                 # bp offset, road offset, elements, rows, 4 inputs
+N_IP = 9                 # bp offset, road offset, elements, rows, 4 inputs, node outputs (0/1)
+# per node with ``node_outputs`` (brst.PROF_NAMES: the per-element view of BRST's profile)
+NODE_UNITS = ("m", "m", "m", "m", "N/m", "N/m", "", "N/m", "m/s", "")
 N_FP = 9                 # centre (3), spin axis (3), friction scale, vertical damping, ODE step
 
 
@@ -86,6 +88,7 @@ class TireBrushSpec(Strict):
     elements: int | None = Field(default=None, ge=2, le=400)
     rows: int | None = Field(default=None, ge=1, le=9)
     ring_residual: bool = False
+    node_outputs: bool = False        # per node: position, deflection, stress, sliding, load, speed, mu
 
     @model_validator(mode="after")
     def _check(self):
@@ -154,11 +157,15 @@ def pack(spec: TireBrushSpec, ctx) -> Packed:
         raise
     ins = [spec.road.height_input, *spec.road.velocity_inputs, spec.road.height_rate_input]
     nx, nr = int(bp[S.NX]), int(bp[S.NROWS])
-    ip = [0, len(bp), nx, nr] + [ctx.input(n) if n else -1 for n in ins]
+    ip = [0, len(bp), nx, nr] + [ctx.input(n) if n else -1 for n in ins] + [int(spec.node_outputs)]
     fp = list(s) + list(R0.T @ a_left) + [spec.friction, tire.spec.vertical.damping, ODE_STEP]
     names = [f"r{j}_n{k}_e{c}" for j in range(nr) for k in range(nx) for c in "xy"]
-    return Packed(ip=ip, fp=fp, n_states=len(names), state_names=names, outputs=list(OUTPUTS),
-                  output_units=list(UNITS), tab=list(bp) + road, tab_slots=[0, 1], nonsmooth=True)
+    outputs, units = list(OUTPUTS), list(UNITS)
+    if spec.node_outputs:
+        outputs += [f"r{j}_n{k}_{q}" for j in range(nr) for k in range(nx) for q in S.PROF_NAMES]
+        units += list(NODE_UNITS) * (nr * nx)
+    return Packed(ip=ip, fp=fp, n_states=len(names), state_names=names, outputs=outputs,
+                  output_units=units, tab=list(bp) + road, tab_slots=[0, 1], nonsmooth=True)
 
 
 @njit(cache=False)
@@ -195,7 +202,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
         r0 = bp[S.R0]
         rho = r0 - rl
         if not ok or rho <= 0.0:   # off the road (or lying flat): the tread relaxes to zero at once
-            for q in range(N_OUT):
+            n_o = N_OUT + (len(S.PROF_NAMES) * nx * nr if ip[e, N_COMMON + 8] == 1 else 0)
+            for q in range(n_o):
                 eout[o + q] = 0.0
             for q in range(ns):
                 ydot[st + q] = -(loc[1 + st + q] if beta > 0.0 else y[st + q]) / h_
@@ -234,6 +242,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
         fr[B.F_MU_SL] *= sc
         fr[B.F_P_REF] = bp[S.P_REF] * 2.0 * hb * wrow
         dx = 2.0 * ha / nx
+        nodes = ip[e, N_COMMON + 8] == 1
         fwd = vbelt >= 0.0
         av = abs(vbelt)
         for kn in range(nx):
@@ -286,6 +295,18 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                 mys -= dx * x * p
                 if sl == 0.0:
                     stick += dx * wrow
+                if nodes:
+                    q = o + N_OUT + len(S.PROF_NAMES) * (j * nx + kn)
+                    eout[q] = x
+                    eout[q + 1] = yj
+                    eout[q + 2] = eux
+                    eout[q + 3] = euy
+                    eout[q + 4] = tx
+                    eout[q + 5] = ty
+                    eout[q + 6] = sl
+                    eout[q + 7] = p
+                    eout[q + 8] = res[B.SPEED]
+                    eout[q + 9] = res[B.MU]
                 x_prev = x
         g0 = fxs * x0 + fys * y0 + fz * n0
         g1 = fxs * x1 + fys * y1 + fz * n1

@@ -141,14 +141,15 @@ def _settle(cm):
 
 
 def slip_step(tir, *, speed: float = 20.0, fz: float = 4000.0, alpha: float = math.radians(1.0),
-              t_step: float = 0.02, n_tau: float = 8.0, step: float = 1e-4, ring: bool = False) -> dict:
+              t_step: float = 0.02, n_tau: float = 8.0, step: float = 1e-4, ring: bool = False,
+              tire: dict | None = None) -> dict:
     """Slip-angle step on the rig; returns the measured and expected lag and the Result."""
     from judder.mbs.compile import compile_model
     from judder.solve.simulate import simulate
     sx, sy = relaxation(tir, fz)
     tau_exp = sy / speed
     vy = -speed * math.tan(alpha)
-    model, op = rig_model(tir, speed=speed, fz=fz, ring=ring,
+    model, op = rig_model(tir, speed=speed, fz=fz, ring=ring, tire=tire,
                           belt_vy={"type": "step", "time": t_step, "before": 0.0, "after": vy})
     cm = compile_model(model)
     t_end = t_step + n_tau * tau_exp
@@ -195,11 +196,12 @@ def _fit_sine(t, x, f):
 
 
 def vertical_sine(tir, *, speed: float = 20.0, fz: float = 4000.0, amplitude: float = 0.002,
-                  frequency: float = 10.0, periods: int = 4, step: float = 1e-4, ring: bool = False) -> dict:
+                  frequency: float = 10.0, periods: int = 4, step: float = 1e-4, ring: bool = False,
+                  tire: dict | None = None) -> dict:
     """Sine of the hub height on the rig: Fz amplitude/phase against the hub motion."""
     from judder.mbs.compile import compile_model
     from judder.solve.simulate import simulate
-    model, op = rig_model(tir, speed=speed, fz=fz, ring=ring,
+    model, op = rig_model(tir, speed=speed, fz=fz, ring=ring, tire=tire,
                           hub_z={"type": "sine", "amplitude": amplitude, "frequency": frequency})
     cm = compile_model(model)
     t_end = (periods + 1) / frequency
@@ -238,7 +240,7 @@ def _vertical_slope(P, rl, h):
 
 def cleat(tir, *, speed: float = 10.0, fz: float = 4000.0, height: float = 0.01, length: float = 0.02,
           flank: float = 0.1, lead: float = 0.3, after: float = 1.0, step: float = 1e-4,
-          ring: bool = False) -> dict:
+          ring: bool = False, tire: dict | None = None) -> dict:
     """A cleat (``height`` x ``length`` at mid height) on the moving track reaches the wheel, whose
     hub is held (a fixed axle, as on a cleat drum): the contact and spindle forces against time.
 
@@ -252,7 +254,7 @@ def cleat(tir, *, speed: float = 10.0, fz: float = 4000.0, height: float = 0.01,
         raise ValueError("cleat height, length, flank and speed must be positive")
     road = {"type": "obstacles", "obstacles": [{"kind": "cleat", "position": lead, "height": height,
                                                 "length": length, "flank": flank}]}
-    model, op = rig_model(tir, speed=speed, fz=fz, ring=ring, road=road)
+    model, op = rig_model(tir, speed=speed, fz=fz, ring=ring, road=road, tire=tire)
     d = model.model_dump()
     d["sensors"]["actuator"] = {"type": "element", "element": "actuator"}
     d["sensors"]["slide"] = {"type": "element", "element": "slide"}
@@ -287,3 +289,17 @@ def run(tir, test: str, **kw) -> dict:
     if fn is None:
         raise ValueError(f"unknown rig test {test!r}; one of slip-step, vertical-sine, cleat")
     return fn(tir, **kw)
+
+
+def tread_profile(res, k: int = -1) -> dict:
+    """The brush tyre's per-element view at output sample ``k`` of a rig run whose ``tire`` element
+    had ``node_outputs``: ``brst.PROF_NAMES`` arrays of shape (rows, elements), as ``brst.profile``
+    gives them for the steady state (so ``brst.plot_profile`` draws either)."""
+    names = [c for c in res.channels if c.startswith("tire.r") and c.endswith("_x") and "_n" in c
+             and c.count("_") == 2]
+    if not names:
+        raise ValueError("the run's tyre has no node outputs (a brush tyre with node_outputs: true)")
+    rows = 1 + max(int(c.split("_")[0][len("tire.r"):]) for c in names)
+    nx = 1 + max(int(c.split("_")[1][1:]) for c in names)
+    return {q: np.array([[res[f"tire.r{j}_n{i}_{q}"][k] for i in range(nx)] for j in range(rows)])
+            for q in brst.PROF_NAMES}

@@ -87,6 +87,8 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-r
                                         "contact point's stand-in for envelopment (about the contact length)"),
             ring: bool = typer.Option(False, "--ring", help="a rigid-ring tyre (belt body on the sidewall, "
                                       "the file's BELT_*, FREQ_*, DAMP_* or brush-ring ring block)"),
+            profile: Path = typer.Option(None, "--profile", help="brush-ring files: a PNG of the tread "
+                                         "elements along the patch at the end of the run"),
             as_json: bool = typer.Option(False, "--json", help="machine-readable output")) -> None:
     """Dynamic rig: the tyre element on a flat track (multibody simulation), transient response."""
     from judder.console import emit
@@ -98,14 +100,22 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-r
     brush = load_brush(file) if is_brush_file(file) else None    # validated before any run
     if brush is not None and ring and brush.ring is None:
         raise ModelError("--ring: the brush file has ring: rigid (no ring block)", file=str(file), field="ring")
+    extra = {}
+    if profile is not None:
+        if brush is None:
+            raise ModelError("--profile is for brush-ring files (a .tir Magic Formula has no elements)",
+                             field="--profile")
+        from judder.io import check_writable
+        check_writable(profile, "--profile")
+        extra["tire"] = {"node_outputs": True}
     if test == "slip-step":
-        r = run(file, test, speed=speed, fz=fz, alpha=math.radians(alpha), ring=ring)
+        r = run(file, test, speed=speed, fz=fz, alpha=math.radians(alpha), ring=ring, **extra)
         text = (f"slip step {alpha:g} deg at {speed:g} m/s, Fz {r['fz_mean']:.0f} N: Fy {r['fy_before']:.1f}"
                 f" -> {r['fy_after']:.1f} N\n  lag time constant {r['tau_fit'] * 1e3:.3f} ms (fit),"
                 f" {r['tau_63'] * 1e3:.3f} ms (63 %); sigma_y/V = {r['tau_expected'] * 1e3:.3f} ms"
                 f" (sigma_y {r['sigma_y']:.4f} m)")
     elif test == "vertical-sine":
-        r = run(file, test, speed=speed, fz=fz, amplitude=amplitude, frequency=frequency, ring=ring)
+        r = run(file, test, speed=speed, fz=fz, amplitude=amplitude, frequency=frequency, ring=ring, **extra)
         text = (f"vertical sine {amplitude * 1e3:g} mm at {frequency:g} Hz, {speed:g} m/s, mean Fz"
                 f" {r['fz_mean']:.0f} N:\n  dynamic stiffness {r['dynamic_stiffness']:.5g} N/m"
                 f" (expected {r['dynamic_stiffness_expected']:.5g}), phase {math.degrees(r['phase']):.3f} deg"
@@ -122,7 +132,7 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-r
         if speed < 0.5:
             raise ModelError(f"must be at least 0.5 m/s (slower, one passage is minutes of simulation at the "
                              f"rig's 0.1 ms step), got {speed:g}", field="--speed")
-        r = run(file, test, speed=speed, fz=fz, height=height, length=length, flank=flank, ring=ring)
+        r = run(file, test, speed=speed, fz=fz, height=height, length=length, flank=flank, ring=ring, **extra)
         text = (f"cleat {height * 1e3:g} x {length * 1e3:g} mm (flanks {flank * 1e3:g} mm) at {speed:g} m/s,"
                 f" rolling Fz {r['fz_rolling']:.0f} N:\n  contact Fz rise {r['contact_fz_rise']:.0f} N"
                 f" (point follower {r['point_follower_rise']:.0f} N), spindle Fz {r['spindle_fz_range'][0]:.0f}"
@@ -130,7 +140,13 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-r
                 f" .. {r['spindle_fx_range'][1]:.0f} N")
     else:
         raise ModelError(f"unknown rig test {test!r}; one of slip-step, vertical-sine, cleat", field="--test")
-    r.pop("result")
+    res = r.pop("result")
+    if profile is not None:
+        from judder.rigs.tire_dynamic import tread_profile
+        from judder.tire.brst import plot_profile
+        r["profile"] = plot_profile(tread_profile(res), profile, f"{file.name}: {test} on the rig, t = {res.t[-1]:.3f} s "
+                                    "(red ticks: sliding)")
+        text += f"\n  wrote {r['profile']}"
     emit(r, as_json, text)
 
 
