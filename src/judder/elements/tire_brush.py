@@ -177,6 +177,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
     el = np.empty(4)
     fr = np.empty(B.N_FRICTION)
     pn = np.empty(400)          # the line load per node (elements <= 400), the same in every row
+    limn = np.empty(400)        # its static friction limit mu(0, p) p
+    dmn = np.empty(400)         # p min(dmu/ds(0), 0): the slide speed's uniqueness bound
     beta = loc[0]
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
@@ -246,13 +248,25 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
         fwd = vbelt >= 0.0
         av = abs(vbelt)
         for kn in range(nx):
-            pn[kn] = fz * S.shape(bp, (ha - (kn + 0.5) * dx) / ha) / ha * wrow
+            pk = fz * S.shape(bp, (ha - (kn + 0.5) * dx) / ha) / ha * wrow
+            pn[kn] = pk
+            mu0, dmu0, _ = B.friction(0.0, max(pk, 0.0), fr)
+            limn[kn] = mu0 * pk
+            dmn[kn] = pk * min(dmu0, 0.0)
+        ry = fr[B.F_R_Y]
+        hyst = 1.0 - fr[B.F_HYST]
         # the step's weights: the first node is half a cell from the edge, the others a cell apart
         ih = 1.0 / h_
         rr0 = av / (0.5 * dx)
         rr1 = av / dx
         heff0 = 1.0 / (ih + rr0)
         heff1 = 1.0 / (ih + rr1)
+        kx0 = el[B.EL_CX] * heff0 + el[B.EL_DX]
+        ky0 = el[B.EL_CY] * heff0 + el[B.EL_DY]
+        kx1 = el[B.EL_CX] * heff1 + el[B.EL_DX]
+        ky1 = el[B.EL_CY] * heff1 + el[B.EL_DY]
+        kmin0 = min(kx0, ky0 / (ry * ry))
+        kmin1 = min(kx1, ky1 / (ry * ry))
         fxs = fys = mzs = mxs = mys = 0.0
         stick = 0.0
         n_nu = 0
@@ -278,16 +292,37 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                 heff = heff0 if kk == 0 else heff1
                 e0x = (ax_ * ih + rr * eux) * heff
                 e0y = (ay_ * ih + rr * euy) * heff
-                status = B.element_step_inline(e0x, e0y, sl, vsx - psi * yj, vsy + psi * xm, heff, p, el, fr, res)
-                if status == B.NON_UNIQUE:
-                    n_nu += 1
-                eux = res[B.E_X]
-                euy = res[B.E_Y]
-                sl = res[B.SLIDING]
+                vsn_x = vsx - psi * yj
+                vsn_y = vsy + psi * xm
+                # most elements stick: the element step's stick branch written out (its numbers to
+                # the bit), the full step only for those that slide or might (brush.element_step)
+                kx = kx0 if kk == 0 else kx1
+                ky = ky0 if kk == 0 else ky1
+                tx = el[B.EL_CX] * e0x - kx * vsn_x
+                ty = el[B.EL_CY] * e0y - ky * vsn_y
+                t1 = ty / ry
+                tn = math.sqrt(tx * tx + t1 * t1)
+                lim0 = limn[kn]
+                if p > 0.0 and tn <= lim0 and (sl == 0.0 or tn == 0.0
+                                               or (kmin0 if kk == 0 else kmin1) + dmn[kn] > 0.0):
+                    eux = e0x - heff * vsn_x
+                    euy = e0y - heff * vsn_y
+                    sl = 1.0 if (sl != 0.0 and tn >= hyst * lim0) else 0.0
+                    spd = 0.0
+                    mun = lim0 / p
+                else:
+                    status = B.element_step_inline(e0x, e0y, sl, vsn_x, vsn_y, heff, p, el, fr, res)
+                    if status == B.NON_UNIQUE:
+                        n_nu += 1
+                    eux = res[B.E_X]
+                    euy = res[B.E_Y]
+                    sl = res[B.SLIDING]
+                    tx = res[B.TAU_X]
+                    ty = res[B.TAU_Y]
+                    spd = res[B.SPEED]
+                    mun = res[B.MU]
                 ydot[i] = (eux - ax_) / h_
                 ydot[i + 1] = (euy - ay_) / h_
-                tx = res[B.TAU_X]
-                ty = res[B.TAU_Y]
                 fxs += dx * tx
                 fys += dx * ty
                 mzs += dx * ((x + eux) * ty - (yj + euy) * tx)
@@ -305,8 +340,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                     eout[q + 5] = ty
                     eout[q + 6] = sl
                     eout[q + 7] = p
-                    eout[q + 8] = res[B.SPEED]
-                    eout[q + 9] = res[B.MU]
+                    eout[q + 8] = spd
+                    eout[q + 9] = mun
                 x_prev = x
         g0 = fxs * x0 + fys * y0 + fz * n0
         g1 = fxs * x1 + fys * y1 + fz * n1

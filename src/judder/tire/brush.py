@@ -181,9 +181,9 @@ def _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, scan_sticking):
     k1 = ky / (ry * ry)
     status = OK
     mu0, dmu0, _ = friction(0.0, max(p, 0.0), fr)
-    for i in range(N_OUT):
-        out[i] = 0.0
     if p <= 0.0:   # out of contact: no stress, the tip follows the base's spring and damper back
+        for i in range(N_OUT):
+            out[i] = 0.0
         wx = -ttx / kx if kx > 0.0 else 0.0
         wy = -tty / ky if ky > 0.0 else 0.0
         out[E_X] = e_x + h * (wx - vs_x)
@@ -224,15 +224,20 @@ def _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, scan_sticking):
                 s, ok = _refine(s_neg, s_max, t0, t1, k0, k1, p, fr)
                 if not ok:
                     status = NOT_CONVERGED
-    if s <= 0.0:   # stick: the trial state
+    if s <= 0.0:   # stick: the trial state (every slot written: no zeroing pass, most elements stick)
         out[E_X] = e_x - h * vs_x
         out[E_Y] = e_y - h * vs_y
         out[TAU_X] = ttx
         out[TAU_Y] = tty
         out[SLIDING] = 1.0 if (sliding != 0.0 and tn >= (1.0 - fr[F_HYST]) * lim0) else 0.0
+        out[SPEED] = 0.0
         out[MU] = mu0
         out[J_XX] = 1.0
+        out[J_XY] = 0.0
+        out[J_YX] = 0.0
         out[J_YY] = 1.0
+        out[DT_DP_X] = 0.0
+        out[DT_DP_Y] = 0.0
         return status
     mu, dmu, dmup = friction(s, p, fr)
     m = mu * p / s
