@@ -10,9 +10,8 @@ import pytest
 from judder.mbs.compile import compile_model
 from judder.rigs.tire_dynamic import _settle, cleat, rig_model
 from judder.solve.simulate import simulate
-from judder.tire import brst
+from judder.tire import brst, default_tire_path
 from judder.tire.brush_file import load_brush
-from judder.tire import default_tire_path
 
 BOOK = str(default_tire_path()).replace(".tir", ".brush.yaml")   # fitted: falling friction, 3 rows
 THEORY = """type: brush_ring

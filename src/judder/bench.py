@@ -291,6 +291,27 @@ def element_partners(name: str) -> dict:
     return dict(_SAMPLE_PARTNERS.get(name, {}))
 
 
+def rhs_seconds(bodies: dict, elements: dict, calls: int, repeats: int, nudge: bool = False) -> float:
+    """Seconds per right-hand side of the model of ``bodies`` and ``elements`` in a compiled loop
+    (the best of ``repeats`` runs of ``calls``); ``nudge``: the second body displaced 1 mm in z so
+    every branch of a connector computes something."""
+    from judder.mbs.compile import compile_model
+    from judder.model.schema import Model
+    cm = compile_model(Model.model_validate({"bodies": bodies, "elements": elements}))
+    W = cm.work()
+    y = cm.y0.copy()
+    if nudge:
+        y[13 + 2] += 1e-3
+    ydot = np.empty(cm.n)
+    cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, 10)
+    best = np.inf
+    for _ in range(repeats):
+        t1 = time.perf_counter()
+        cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, calls)
+        best = min(best, (time.perf_counter() - t1) / calls)
+    return best
+
+
 def bench_elements(n: int = 64, calls: int = 2000) -> dict:
     """Nanoseconds per element evaluation of every registered family: the right-hand side of a model
     with ``n`` such elements between two bodies, minus the same model without them, over ``n``.
@@ -298,25 +319,12 @@ def bench_elements(n: int = 64, calls: int = 2000) -> dict:
     and chambers): the figure is the group's."""
 
     from judder.elements.registry import families
-    from judder.mbs.compile import compile_model
-    from judder.model.schema import Model
     bodies = {"a": {"mass": 2.0, "inertia": [0.1, 0.1, 0.1], "com": [0, 0, 0.0], "velocity": [1.0, 0, 0]},
               "b": {"mass": 1.0, "inertia": [0.05, 0.06, 0.07], "com": [0, 0, 0.0], "velocity": [1.0, 0.01, 0],
                     "angular_velocity": [0.1, 3.0, 0.2]}}
 
     def per_call(elements) -> float:
-        cm = compile_model(Model.model_validate({"bodies": bodies, "elements": elements}))
-        W = cm.work()
-        y = cm.y0.copy()
-        y[13 + 2] += 1e-3            # a small deflection so every branch computes something
-        ydot = np.empty(cm.n)
-        cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, 10)
-        best = np.inf
-        for _ in range(3):
-            t1 = time.perf_counter()
-            cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, calls)
-            best = min(best, (time.perf_counter() - t1) / calls)
-        return best
+        return rhs_seconds(bodies, elements, calls, 3, nudge=True)
 
     base = per_call({})
     out: dict = {}
@@ -403,24 +411,12 @@ def bench_tire_brush(v_end_kmh: float = 120.0, n: int = 8, calls: int = 2000) ->
     (to ``v_end_kmh``) on the brush car and on the ring car with the MF contact, back to back, their
     loop walls' difference over steps and the four tyres (so the brush's cost above the MF contact's;
     the belts, sidewalls and everything else are the same)."""
-    from judder.mbs.compile import compile_model
-    from judder.model.schema import Model
     from judder.tire import default_tire_path
     bodies = {"b": {"mass": 10.0, "inertia": [0.3, 0.5, 0.3], "com": [0, 0, 0.0], "velocity": [20.0, 0.2, 0],
                     "angular_velocity": [0.0, 66.0, 0.1]}}
 
     def per_call(elements) -> float:
-        cm = compile_model(Model.model_validate({"bodies": bodies, "elements": elements}))
-        W = cm.work()
-        y = cm.y0.copy()
-        ydot = np.empty(cm.n)
-        cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, 10)
-        best = np.inf
-        for _ in range(5):
-            t1 = time.perf_counter()
-            cm.code.repeat_rhs(0.0, y, cm.M, W, ydot, calls)
-            best = min(best, (time.perf_counter() - t1) / calls)
-        return best
+        return rhs_seconds(bodies, elements, calls, 5)
     base = per_call({})
     tire = {"type": "tire_brush", "wheel": "b", "tir": str(default_tire_path()), "center": [0, 0, 0.29]}
     kernel = {}
@@ -674,8 +670,8 @@ def register(app: typer.Typer) -> None:
             emit(res, as_json, "brush-ring tyre:\n" + "\n".join(
                 f"  {k:6s} grid {v:8.0f} ns per evaluation" for k, v in res["ns_per_evaluation"].items())
                 + f"\n  on the car: {res['us_per_tyre_per_step_above_mf']:.2f} us per tyre per step above the MF"
-                f" contact (target {res['target_us']:.0f}); real-time factor brush {res['real_time_factor']['brush']:.2f},"
-                f" ring + MF {res['real_time_factor']['ring']:.2f}")
+                f" contact (target {res['target_us']:.0f}); real-time factor brush"
+                f" {res['real_time_factor']['brush']:.2f}, ring + MF {res['real_time_factor']['ring']:.2f}")
             return
         if model != "mf":
             raise ModelError(f"unknown model {model!r}; one of mf, brush_ring", field="--model")

@@ -48,14 +48,13 @@ from pydantic import Field, model_validator
 
 from judder.elements._geom import add_force, add_torque, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
+from judder.elements.tire_mf import GroundContact
 from judder.errors import ModelError
 from judder.jit import njit
-from judder.model.quantity import Dir3, Number
-from judder.model.schema import GROUND, PointRef, Strict
 from judder.tire import brst as S
 from judder.tire import brush as B
 from judder.tire.contact import cross, road_plane, road_velocity
-from judder.tire.road import FlatRoad, RoadSpec, pack_road
+from judder.tire.road import pack_road
 
 OUTPUTS = ["Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "vx", "vsx", "vsy", "omega",
            "Re", "Rl", "deflection", "cp_x", "cp_y", "cp_z", "mu", "s", "half_length", "half_width", "adhesion",
@@ -70,21 +69,15 @@ NODE_UNITS = ("m", "m", "m", "m", "N/m", "N/m", "", "N/m", "m/s", "")
 N_FP = 9                 # centre (3), spin axis (3), friction scale, vertical damping, ODE step
 
 
-class TireBrushSpec(Strict):
+class TireBrushSpec(GroundContact):
     """``file``: a ``type: brush_ring`` YAML file; or ``tir``: a ``.tir`` file whose fit
     ``<stem>.brush.yaml`` beside it is the file (the naming ``judder tire fit`` ships). ``elements``,
     ``rows``: the grid in time (default the file's). ``ring_residual``: the contact of a ring tyre
     (``wheel`` the belt): the vertical law softened so that ring and contact in series keep the
-    file's vertical stiffness (the file's ring block gives the ring's)."""
+    file's vertical stiffness (the file's ring block gives the ring's). The rest: ``GroundContact``."""
     type: Literal["tire_brush"]
-    wheel: str
     file: str | None = None
     tir: str | None = None
-    center: PointRef
-    spin_axis: Dir3 = (0.0, 1.0, 0.0)
-    forward: Dir3 = (1.0, 0.0, 0.0)
-    road: RoadSpec = Field(default_factory=FlatRoad)
-    friction: Number = 1.0
     elements: int | None = Field(default=None, ge=2, le=400)
     rows: int | None = Field(default=None, ge=1, le=9)
     ring_residual: bool = False
@@ -92,22 +85,9 @@ class TireBrushSpec(Strict):
 
     @model_validator(mode="after")
     def _check(self):
-        if self.friction < 0:
-            raise ValueError("friction must not be negative")
         if (self.file is None) == (self.tir is None):
             raise ValueError("give one of 'file' (a brush_ring file) or 'tir' (its <stem>.brush.yaml is used)")
         return self
-
-    def input_refs(self) -> list[str]:
-        return self.road.input_refs()
-
-    @property
-    def i(self) -> str:
-        return GROUND
-
-    @property
-    def j(self) -> str:
-        return self.wheel
 
 
 def brush_path(spec: TireBrushSpec) -> Path:

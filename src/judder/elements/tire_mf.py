@@ -41,9 +41,9 @@ from judder.jit import njit
 from judder.model.quantity import Damping, Dir3, Number, Q
 from judder.model.schema import GROUND, PointRef, Strict
 from judder.tire import _layout as L
+from judder.tire.contact import cross, road_plane, road_velocity
 from judder.tire.mf import MODE_TRANSIENT, mf_steady
 from judder.tire.radii import _fz62
-from judder.tire.contact import cross, road_plane, road_velocity
 from judder.tire.road import FlatRoad, RoadSpec, pack_road
 from judder.tire.transient import slip_derivatives
 
@@ -55,33 +55,22 @@ N_OUT = len(OUTPUTS)
 SIZE = L.SIZE
 
 
-class TireSpec(Strict):
-    """``tir``: a ``.tir`` file (``{file: ...}`` or a path). ``center``: wheel centre at the design
-    pose; ``spin_axis``, ``forward``: ground directions at the design pose (the spin axis may point
-    either way; its side of ``forward`` says whether the wheel is a left or right one)."""
-    type: Literal["tire"]
+class GroundContact(Strict):
+    """What every tyre contact element shares (``tire``, ``tire_brush``): its wheel (or a ring
+    tyre's belt) on the ground, ``center`` the wheel centre at the design pose, ``spin_axis`` and
+    ``forward`` ground directions there (the spin axis may point either way; its side of
+    ``forward`` says whether the wheel is a left or right one), the road and a friction scale."""
     wheel: str
-    tir: str
     center: PointRef
     spin_axis: Dir3 = (0.0, 1.0, 0.0)
     forward: Dir3 = (1.0, 0.0, 0.0)
     road: RoadSpec = Field(default_factory=FlatRoad)
     friction: Number = 1.0
-    pressure: Q("pressure") = 0.0         # <= 0: the file's INFLPRES
-    slip: Literal["transient", "steady"] = "transient"
-    vertical_damping: Damping | None = None
-    mirror_side: bool = True
-    parameters: dict[str, float] = Field(default_factory=dict)   # overrides of .tir values (SI)
-    # the contact of a rigid-ring tyre (``wheel`` is the belt, docs/tyres.md): the residual springs in
-    # series with the ring (judder.tire.ring), so ring + contact keep the file's static stiffnesses
-    ring_residual: bool = False
 
     @model_validator(mode="after")
-    def _check(self):
+    def _friction_not_negative(self):
         if self.friction < 0:
             raise ValueError("friction must not be negative")
-        if self.vertical_damping is not None and self.vertical_damping < 0:
-            raise ValueError("vertical_damping must not be negative")
         return self
 
     def input_refs(self) -> list[str]:
@@ -94,6 +83,26 @@ class TireSpec(Strict):
     @property
     def j(self) -> str:
         return self.wheel
+
+
+class TireSpec(GroundContact):
+    """``tir``: a ``.tir`` file (``{file: ...}`` or a path); the rest: ``GroundContact``."""
+    type: Literal["tire"]
+    tir: str
+    pressure: Q("pressure") = 0.0         # <= 0: the file's INFLPRES
+    slip: Literal["transient", "steady"] = "transient"
+    vertical_damping: Damping | None = None
+    mirror_side: bool = True
+    parameters: dict[str, float] = Field(default_factory=dict)   # overrides of .tir values (SI)
+    # the contact of a rigid-ring tyre (``wheel`` is the belt, docs/tyres.md): the residual springs in
+    # series with the ring (judder.tire.ring), so ring + contact keep the file's static stiffnesses
+    ring_residual: bool = False
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.vertical_damping is not None and self.vertical_damping < 0:
+            raise ValueError("vertical_damping must not be negative")
+        return self
 
 
 def side_of(spin_axis, forward) -> tuple[np.ndarray, str]:
