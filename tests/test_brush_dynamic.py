@@ -268,3 +268,34 @@ def test_bad_input_is_a_one_line_error_naming_the_field(tmp_path, monkeypatch, c
     assert code == 2 and "--model" in (out + err)
     code, out, err = run_main(monkeypatch, capsys, "tire", "rig", str(f), "--test", "slip-step", "--profile", png)
     assert code == 0 and png.stat().st_size > 10000
+
+
+def test_friction_map_is_read_under_every_element(tmp_path):
+    """A locked wheel slides over a step from mu 1 to 0.5 on the belt (constant friction law): the
+    shear follows the share of the patch's load past the step, ``Fx/Fz = sum_k w_k mu(x_k + v t)``
+    (w_k the midpoint weights of the parabolic pressure), a ramp over the patch length, where a
+    friction taken at the contact point would jump."""
+    f = tmp_path / "flat.yaml"
+    f.write_text(THEORY.replace("pressure: parabolic", "pressure: parabolic, damping: [2000, 2000]"))
+    speed, x_step, n = 10.0, 1.3, 40
+    fmap = {"x": [-100.0, x_step, x_step + 1e-4, 100.0], "mu": [1.0, 1.0, 0.5, 0.5]}
+    model, op = rig_model(str(f), speed=speed, fz=4000.0, tire={"elements": n}, road={"friction": fmap})
+    d = model.model_dump(mode="json")
+    d["elements"]["brake"] = {"type": "disc_brake", "i": "hub", "j": "wheel", "position": [0, 0, op["z0"]],
+                              "orientation": {"z_axis": [0, 1, 0]}, "value": 3000.0}
+    from judder.model.schema import Model
+    cm = compile_model(Model.model_validate(d))
+    res = simulate(cm, t_end=0.16, step=1e-4, output_rate=10000.0, y0=_settle(cm), progress=False)   # locks by 0.08 s
+    a = float(res["tire.half_length"][-1])
+    u = 1.0 - (np.arange(n) + 0.5) * 2.0 / n
+    w = 2.0 / n * 0.75 * (1.0 - u * u)
+    # held: the brake's stick spring gives as the torque falls (0.4 rad/s, 1 % of the belt speed)
+    locked = np.abs(res["tire.omega"]) < 1.0
+    assert locked[res.t > 0.09].all()
+    sel = res.t > 0.09
+    t, ratio = res.t[sel], -res["tire.Fx"][sel] / res["tire.Fz"][sel]
+    x_road = u[None, :] * a + speed * t[:, None]        # the belt's coordinate under each element
+    want = np.sum(w * np.interp(x_road, fmap["x"], fmap["mu"]), axis=1)
+    assert np.max(np.abs(ratio - want)) < 1e-3
+    ramp = (t > (x_step - a) / speed + 2e-3) & (t < (x_step + a) / speed - 2e-3)
+    assert ramp.sum() > 90 and np.all((ratio[ramp] < 0.99 * w.sum()) & (ratio[ramp] > 0.51 * w.sum()))

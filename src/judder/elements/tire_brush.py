@@ -32,8 +32,9 @@ the wheel carrier's yaw rate plus the camber spin ``omega (Re/R0) sin(gamma) (1 
 ``V_c/R0``). Forces on the wheel at the contact point as the ``tire`` element: Fx, Fy from the
 stresses, Fz, ``Mx = sum y dFz``, ``My = -sum x dFz`` (no rolling resistance: the brush has none),
 ``Mz = sum ((x + e_x) tau_y - (y + e_y) tau_x) dx``. ``Re = R0 - rho/3`` as BRST.
-Reductions (docs/tyres.md): a point contact on the road under the patch (the road height, slope and
-friction at the contact point; a cleat is enveloped only by the ramp of its edges), no rolling
+Friction: a road friction map is read under every element (its ground position in the patch); a
+uniform road's friction is the contact point's. Reductions (docs/tyres.md): the road's height and
+slope are the contact point's (a cleat is enveloped only by the ramp of its edges), no rolling
 resistance, the nodes follow the patch length quasi-statically.
 """
 
@@ -54,7 +55,7 @@ from judder.jit import njit
 from judder.tire import brst as S
 from judder.tire import brush as B
 from judder.tire.contact import cross, road_plane, road_velocity
-from judder.tire.road import pack_road
+from judder.tire.road import pack_road, road_eval
 
 OUTPUTS = ["Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "vx", "vsx", "vsy", "omega",
            "Re", "Rl", "deflection", "cp_x", "cp_y", "cp_z", "mu", "s", "half_length", "half_width", "adhesion",
@@ -63,7 +64,7 @@ UNITS = ["N", "N", "N", "N*m", "N*m", "N*m", "", "rad", "rad", "m/s", "m/s", "m/
          "m", "m", "m", "", "m", "m", "m", "", ""]
 N_OUT = len(OUTPUTS)
 ODE_STEP = 1e-7          # s: the tread's rate outside the integrator (statics, linearisation)
-N_IP = 9                 # bp offset, road offset, elements, rows, 4 inputs, node outputs (0/1)
+N_IP = 10                # bp offset, road offset, elements, rows, 4 inputs, node outputs, friction map (0/1)
 # per node with ``node_outputs`` (brst.PROF_NAMES: the per-element view of BRST's profile)
 NODE_UNITS = ("m", "m", "m", "m", "N/m", "N/m", "", "N/m", "m/s", "")
 N_FP = 9                 # centre (3), spin axis (3), friction scale, vertical damping, ODE step
@@ -137,7 +138,8 @@ def pack(spec: TireBrushSpec, ctx) -> Packed:
         raise
     ins = [spec.road.height_input, *spec.road.velocity_inputs, spec.road.height_rate_input]
     nx, nr = int(bp[S.NX]), int(bp[S.NROWS])
-    ip = [0, len(bp), nx, nr] + [ctx.input(n) if n else -1 for n in ins] + [int(spec.node_outputs)]
+    fmap = not isinstance(spec.road.friction, (int, float))   # a friction map: read under every element
+    ip = [0, len(bp), nx, nr] + [ctx.input(n) if n else -1 for n in ins] + [int(spec.node_outputs), int(fmap)]
     fp = list(s) + list(R0.T @ a_left) + [spec.friction, tire.spec.vertical.damping, ODE_STEP]
     names = [f"r{j}_n{k}_e{c}" for j in range(nr) for k in range(nx) for c in "xy"]
     outputs, units = list(OUTPUTS), list(UNITS)
@@ -225,6 +227,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
         fr[B.F_P_REF] = bp[S.P_REF] * 2.0 * hb * wrow
         dx = 2.0 * ha / nx
         nodes = ip[e, N_COMMON + 8] == 1
+        fmap = ip[e, N_COMMON + 9] == 1
         fwd = vbelt >= 0.0
         av = abs(vbelt)
         for kn in range(nx):
@@ -283,8 +286,18 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                 t1 = ty / ry
                 tn = math.sqrt(tx * tx + t1 * t1)
                 lim0 = limn[kn]
+                dm = dmn[kn]
+                if fmap:     # the road's friction under this element, not at the contact point
+                    gx = px + x * x0 + yj * y0
+                    gy = py + x * x1 + yj * y1
+                    scn = fp[e, 6] * road_eval(tab, orr, gx, gy, t, dh)[3]
+                    fr[B.F_MU_ST] = bp[S.FR + B.F_MU_ST] * scn
+                    fr[B.F_MU_SL] = bp[S.FR + B.F_MU_SL] * scn
+                    mu0, dmu0, _ = B.friction(0.0, max(p, 0.0), fr)
+                    lim0 = mu0 * p
+                    dm = p * min(dmu0, 0.0)
                 if p > 0.0 and tn <= lim0 and (sl == 0.0 or tn == 0.0
-                                               or (kmin0 if kk == 0 else kmin1) + dmn[kn] > 0.0):
+                                               or (kmin0 if kk == 0 else kmin1) + dm > 0.0):
                     eux = e0x - heff * vsn_x
                     euy = e0y - heff * vsn_y
                     sl = 1.0 if (sl != 0.0 and tn >= hyst * lim0) else 0.0
