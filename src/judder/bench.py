@@ -424,7 +424,7 @@ def bench_tire_brush(v_end_kmh: float = 120.0, n: int = 8, calls: int = 2000) ->
         t = per_call({f"t{k}": dict(tire, elements=nx, rows=nr) for k in range(n)})
         kernel[f"{nx}x{nr}"] = (t - base) / n * 1e9
     runs = {}
-    for name in ("ring", "brush", "ring", "brush"):      # alternated; the best of each kept
+    for name in ("ring", "brush") * 3:                   # alternated; the best of each kept
         r = bench_judder(v_end_kmh, {"parameters.tire_model": name})
         if name not in runs or r["loop_wall_s"] < runs[name]["loop_wall_s"]:
             runs[name] = r

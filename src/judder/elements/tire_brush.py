@@ -304,7 +304,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                     spd = 0.0
                     mun = lim0 / p
                 else:
-                    status = B.element_step_inline(e0x, e0y, sl, vsn_x, vsn_y, heff, p, el, fr, res)
+                    status = B.element_step_noscan(e0x, e0y, sl, vsn_x, vsn_y, heff, p, el, fr, res)
                     if status == B.NON_UNIQUE:
                         n_nu += 1
                     eux = res[B.E_X]

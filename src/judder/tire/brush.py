@@ -121,7 +121,7 @@ def slide_speed_unique(k_min, p, fr):
     return k_min + p * min_slope(p, fr) > 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@_jit
 def _h_fun(s, t0, t1, k0, k1, p, fr):
     """``H(s) = (sum (t_i/D_i)^2)^(-1/2) - 1`` with ``D_i = k_i s + mu(s) p``, and ``dH/ds``; H grows
     through its root where the slide speed is unique, and is linear in ``s`` for constant friction."""
@@ -134,7 +134,7 @@ def _h_fun(s, t0, t1, k0, k1, p, fr):
     return hval, -0.5 * sq ** -1.5 * dsq
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@_jit
 def _refine(lo, hi, t0, t1, k0, k1, p, fr):
     """The root of H in ``[lo, hi]`` (``H(lo) < 0 <= H(hi)``): Newton kept inside the bracket."""
     s = hi if lo <= 0.0 else 0.5 * (lo + hi)
@@ -283,15 +283,16 @@ def _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, scan_sticking):
     return status
 
 
-# BRST calls element_step; the dynamic tyre's kernel takes it inlined (a call with array arguments
-# costs Numba's reference counting on each)
+# BRST calls element_step, the dynamic tyre element_step_noscan (its stick branch written out)
 @_jit
 def element_step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
     """``_step`` reporting every non-unique step (BRST's diagnostics)."""
     return _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, True)
 
 
-@njit(error_model="numpy", inline="always")
-def element_step_inline(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
-    """``_step`` inlined, a stuck element's non-uniqueness not reported (the dynamic tyre)."""
+@_jit
+def element_step_noscan(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out):
+    """``_step`` with a stuck element's non-uniqueness not reported (the dynamic tyre, which calls it
+    only for the few elements that slide or might: a call, compiled and cached once, rather than
+    the whole step inlined into every model's generated code)."""
     return _step(e_x, e_y, sliding, vs_x, vs_y, h, p, el, fr, out, False)
