@@ -60,3 +60,20 @@ def line(kin, bi, bj, si, sj, w, ai, aj):
     n0, n1, n2 = d0 / L, d1 / L, d2 / L
     Ld = n0 * (w[9] - w[6]) + n1 * (w[10] - w[7]) + n2 * (w[11] - w[8])
     return n0, n1, n2, L, Ld
+
+
+@njit(inline="always")
+def apply_contact(F, kin, bi, bj, fx, fy, fz, mx, my, mz, x0, x1, x2, y0, y1, y2, n0, n1, n2,
+                  r0, r1, r2, px, py, pz):
+    """Forces ``(fx, fy, fz)`` and moments along (heading, lateral, normal) at the contact point on
+    the wheel body ``bj`` (lever ``r`` from its centre of mass), the reaction on ``bi`` (ground)."""
+    g0 = fx * x0 + fy * y0 + fz * n0
+    g1 = fx * x1 + fy * y1 + fz * n1
+    g2 = fx * x2 + fy * y2 + fz * n2
+    m0 = mx * x0 + my * y0 + mz * n0
+    m1 = mx * x1 + my * y1 + mz * n1
+    m2 = mx * x2 + my * y2 + mz * n2
+    add_force(F, bj, g0, g1, g2, r0, r1, r2)
+    add_torque(F, bj, m0, m1, m2)
+    add_force(F, bi, -g0, -g1, -g2, px - kin[bi, 0], py - kin[bi, 1], pz - kin[bi, 2])
+    add_torque(F, bi, -m0, -m1, -m2)

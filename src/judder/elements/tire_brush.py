@@ -47,7 +47,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from judder.elements._geom import add_force, add_torque, body_point
+from judder.elements._geom import apply_contact, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.elements.tire_mf import GroundContact
 from judder.errors import ModelError
@@ -336,17 +336,9 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
                     eout[q + 8] = spd
                     eout[q + 9] = mun
                 x_prev = x
-        g0 = fxs * x0 + fys * y0 + fz * n0
-        g1 = fxs * x1 + fys * y1 + fz * n1
-        g2 = fxs * x2 + fys * y2 + fz * n2
-        m0 = mxs * x0 + mys * y0 + mzs * n0
-        m1 = mxs * x1 + mys * y1 + mzs * n1
-        m2 = mxs * x2 + mys * y2 + mzs * n2
-        add_force(F, bj, g0, g1, g2, r0_, r1_, r2_)
-        add_torque(F, bj, m0, m1, m2)
         pz = C[2] + rl * d2
-        add_force(F, bi, -g0, -g1, -g2, px - kin[bi, 0], py - kin[bi, 1], pz - kin[bi, 2])
-        add_torque(F, bi, -m0, -m1, -m2)
+        apply_contact(F, kin, bi, bj, fxs, fys, fz, mxs, mys, mzs, x0, x1, x2, y0, y1, y2, n0, n1, n2,
+                      r0_, r1_, r2_, px, py, pz)
         kappa = -vsx / max(abs(vx), 0.1)
         alpha = math.atan2(vsy, max(abs(vx), 0.1))
         vals = (fxs, fys, fz, mxs, mys, mzs, kappa, alpha, gamma, vx, vsx, vsy, omega, re, rl, rho, px, py, pz,

@@ -34,7 +34,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from judder.elements._geom import add_force, add_torque, body_point
+from judder.elements._geom import apply_contact, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.errors import ModelError
 from judder.jit import njit
@@ -251,17 +251,9 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         pl[L.LMUY] *= sc
         mf_steady(pl, fz, kappa, msign * alpha, msign * gamma, vx, f[7], omega, MODE_TRANSIENT, mf)
         fx, fy, mx, my, mz = mf[L.O_FX], msign * mf[L.O_FY], msign * mf[L.O_MX], mf[L.O_MY], msign * mf[L.O_MZ]
-        g0 = fx * x0 + fy * y0 + fz * n0
-        g1 = fx * x1 + fy * y1 + fz * n1
-        g2 = fx * x2 + fy * y2 + fz * n2
-        m0 = mx * x0 + my * y0 + mz * n0
-        m1 = mx * x1 + my * y1 + mz * n1
-        m2 = mx * x2 + my * y2 + mz * n2
-        add_force(F, bj, g0, g1, g2, r0_, r1_, r2_)
-        add_torque(F, bj, m0, m1, m2)
         pz = C[2] + rl * d2
-        add_force(F, bi, -g0, -g1, -g2, px - kin[bi, 0], py - kin[bi, 1], pz - kin[bi, 2])
-        add_torque(F, bi, -m0, -m1, -m2)
+        apply_contact(F, kin, bi, bj, fx, fy, fz, mx, my, mz, x0, x1, x2, y0, y1, y2, n0, n1, n2,
+                      r0_, r1_, r2_, px, py, pz)
         vals = (fx, fy, fz, mx, my, mz, kappa, alpha, gamma, vx, vsx, vsy, omega, re, rl, rho, px, py, pz,
                 sc, px - tab[orr + 7] * t)
         for q in range(N_OUT):

@@ -1,4 +1,5 @@
-"""The contact geometry a point-contact tyre shares (Magic Formula ``tire``, brush ``tire_brush``).
+"""The contact geometry a point-contact tyre shares (Magic Formula ``tire``, brush ``tire_brush``;
+the forces go on with ``judder.elements._geom.apply_contact``).
 
 From the wheel centre ``C`` and the spin axis ``a`` (pointing left): the local road plane at the point
 below C, then again at the contact point the first pass finds (two passes); heading
@@ -62,3 +63,4 @@ def road_velocity(tab, orr, ip, e, col, u):
     if k >= 0:
         vb2 += u[k]
     return vb0, vb1, vb2
+
