@@ -299,3 +299,11 @@ def test_friction_map_is_read_under_every_element(tmp_path):
     assert np.max(np.abs(ratio - want)) < 1e-3
     ramp = (t > (x_step - a) / speed + 2e-3) & (t < (x_step + a) / speed - 2e-3)
     assert ramp.sum() > 90 and np.all((ratio[ramp] < 0.99 * w.sum()) & (ratio[ramp] > 0.51 * w.sum()))
+
+
+@pytest.mark.parametrize("args, field", [(["--speed", "-5"], "--speed"), (["--speed", "1e9"], "--speed"),
+                                         (["--fz", "-1"], "--fz")])
+def test_rig_refuses_absurd_speed_and_load(monkeypatch, capsys, args, field):
+    from cli_run import run_main
+    code, out, err = run_main(monkeypatch, capsys, "tire", "rig", BOOK, "--test", "slip-step", *args)
+    assert code == 2 and field in (out + err) and "t_end" not in (out + err)

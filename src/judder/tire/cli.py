@@ -100,6 +100,10 @@ def rig_cmd(file: Path = typer.Argument(..., help=".tir property file or brush-r
     brush = load_brush(file) if is_brush_file(file) else None    # validated before any run
     if brush is not None and ring and brush.ring is None:
         raise ModelError("--ring: the brush file has ring: rigid (no ring block)", file=str(file), field="ring")
+    if not 0.0 < speed <= 100.0:       # every test rolls the wheel over the belt
+        raise ModelError(f"must be positive and at most 100 m/s, got {speed:g}", field="--speed")
+    if not 0.0 <= fz <= 1e5:
+        raise ModelError(f"must be in [0, 1e5] N, got {fz:g}", field="--fz")
     extra = {}
     if profile is not None:
         if brush is None:
