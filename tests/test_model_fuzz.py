@@ -6,6 +6,7 @@ import tempfile
 import textwrap
 
 import numpy as np
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -232,3 +233,14 @@ def test_mutated_study_files_raise_only_model_or_study_errors(data):
     finally:
         import shutil
         shutil.rmtree(d, ignore_errors=True)
+
+
+def test_a_line_break_in_a_quoted_header_cell_is_a_model_error(tmp_path):
+    """Found by the CSV fuzz test: a quoted header cell holding a line break matched no header
+    pattern and raised AttributeError."""
+    from judder.errors import ModelError
+    from judder.model.properties import read_table
+    f = tmp_path / "t.csv"
+    f.write_bytes(b'\n"\n0.0\n0.0\n')
+    with pytest.raises(ModelError, match="header cell 1"):
+        read_table(f)

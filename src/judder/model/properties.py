@@ -233,6 +233,9 @@ def read_table(path: str | Path, dimensions: dict[str, str] | None = None) -> Ta
     names, factors, units, given = [], [], {}, {}
     for c, cell in enumerate(header, start=1):
         m = _HEADER.match(cell)
+        if m is None:       # a line break inside a quoted header cell
+            raise ModelError(f"header cell {c}: {cell!r} is not a column name with an optional [unit]",
+                             file=p, line=hline)
         name, unit = m.group(1), (m.group(2) or "").strip()
         if not name or name in names:
             raise ModelError(f"header cell {c}: column names must be given and distinct", file=p, line=hline)
