@@ -184,3 +184,20 @@ def test_linear_outputs_of_a_link_are_consistent():
             assert np.abs(H[:, v] / (jw * H[:, p]) - 1).max() < 1e-6
             if on == "mass":   # (the mass's own acceleration: 5.9e-4 at 17 Hz, the sensors' differences)
                 assert np.abs(H[:, a] / (jw * H[:, v]) - 1).max() < 2e-3
+
+
+def test_transfer_path_at_a_zero_mass_link_is_refused_naming_it():
+    """A path's force on a zero-mass link accelerates nothing (the link passes it on, its velocity
+    condensed out of the linear model): the analysis refuses a path on either side of the link by
+    name, where it divided by the link's zero mass or reported a leak."""
+    from judder.analysis.paths import transfer_paths
+    d = series().model_dump(mode="json", exclude_none=True)
+    d["inputs"] = {"f": {"dimension": "force"}}
+    d["elements"]["push"] = {"type": "force", "body": "mass", "point": [0, 0, 0.7], "direction": [0, 0, 1],
+                             "input": "f"}
+    cm = compile_model(Model.model_validate(d))
+    y = equilibrium(cm).y
+    for path, out in (("b1", "l.pos_z"), ("b2", "m.acc_z")):
+        with pytest.raises(ModelError, match=f"path '{path}' acts on the zero-mass link 'link'") as err:
+            transfer_paths(cm, y, "f", out, [path], [20.0])
+        assert err.value.field == "paths"

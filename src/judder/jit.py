@@ -60,6 +60,26 @@ def njit(*args, **options):
     return wrap
 
 
+class LazyBuilt(Lazy):
+    """A compiled-code helper that is not a plain ``njit`` function (a Numba ``intrinsic``):
+    ``make()`` builds it when Numba activates; until then it stands in the module's globals."""
+
+    def __init__(self, make):
+        super().__init__(make, {})
+
+    def build(self):
+        return self.py_func()
+
+
+def built(make):
+    """Register ``make`` (returning a Numba object, e.g. an ``intrinsic``) to run at activation."""
+    if _numba_njit is not None:
+        return make()
+    f = LazyBuilt(make)
+    _lazy.append(f)
+    return f
+
+
 def activate() -> None:
     """Import Numba, compile-on-call dispatchers for every lazy function, patched into every
     module's globals. Idempotent."""
@@ -70,7 +90,7 @@ def activate() -> None:
     _numba_njit = numba_njit
     while _lazy:                          # dispatchers made in definition order (callees first)
         f = _lazy.pop(0)
-        f.dispatcher = numba_njit(**f.options)(f.py_func)
+        f.dispatcher = f.build() if type(f) is LazyBuilt else numba_njit(**f.options)(f.py_func)
     # every module, not judder's alone: a test or a user's module that imported a kernel before
     # activation and compiles its own njit code around it needs the dispatcher too (a few ms)
     for mod in list(sys.modules.values()):
@@ -78,7 +98,7 @@ def activate() -> None:
         if not isinstance(d, dict):
             continue
         for key, val in list(d.items()):
-            if type(val) is Lazy:
+            if type(val) is Lazy or type(val) is LazyBuilt:
                 d[key] = val.dispatcher
 
 

@@ -31,7 +31,7 @@ from scipy.sparse.csgraph import connected_components
 
 from judder.analysis.linear import apply_resolvent
 from judder.errors import ModelError
-from judder.mbs.bodies import NBS
+from judder.mbs.bodies import NBS, massless_bodies
 from judder.mbs.compile import CompiledModel
 from judder.solve.linearize import LinearModel, full_central, full_steps, linearize, reduction, state_map
 from judder.units import SI_UNITS
@@ -186,6 +186,14 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
                                  "another part: " + ("both its bodies are in the receiver" if len(sides) == 2
                                                      else "neither of its bodies is"), field="paths")
             rbody[e.name] = sides[0]
+    # a zero-mass link's velocity is condensed out of the linear model (v_a = L x_r): a path at it
+    # has no force share of its own (the link passes it on) and its linearised wrench would miss L
+    light = set(massless_bodies(cm.M.bodies, nb).tolist())
+    for e in cm.elements:
+        if e.name in pset and light.intersection(e.bodies):
+            link = cm.body_names[min(light.intersection(e.bodies))]
+            raise ModelError(f"path {e.name!r} acts on the zero-mass link {link!r}; transfer paths need bodies "
+                             "with mass on both sides: cut at the elements joining the link to them", field="paths")
     # receiver states in the reduced coordinates: poses, velocities, non-path elements' states
     in_recv = np.zeros(n, bool)
     for b in recv:

@@ -42,6 +42,7 @@ from judder.elements._axial import axial_torque, axis_rate
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.elements.bushing import frame_fp
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Angle, Force, Length, Number, Q, RotDamping, RotStiffness, Torque
 from judder.model.schema import Orientation, PointRef, Strict
 from judder.units import to_si
@@ -124,7 +125,7 @@ def pack(spec: DiscBrakeSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    a = np.empty(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

@@ -17,6 +17,7 @@ from pydantic import field_validator
 from judder.elements._geom import add_force, add_torque
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Layout, Packed
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.mbs.rotations import jr_inv_mul3, rotvec3
 from judder.model.quantity import Damp3, Force3, RotDamp3, RotStiff3, Stiff3, Torque3
 from judder.model.schema import Orientation, PointRef, Strict
@@ -194,7 +195,7 @@ def apply_generalised(F, bi, bj, w, geo):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    w = np.empty(N_WORK)
+    w = scratch(N_WORK)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

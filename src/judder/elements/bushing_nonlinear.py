@@ -41,6 +41,7 @@ from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Famil
 from judder.elements.bushing import N_WORK, W_G, W_X, W_XD, apply_generalised, deflection, frame_fp
 from judder.elements.bushing_spline import curve_arrays, pack_curve, spline_eval
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Angle, Damp3, Force3, Number, RotDamp3, RotStiff3, Stiff3, Torque3
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -323,7 +324,7 @@ def bouc_wen_local(z, a, beta, v, A, bb, gamma, n, code):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
-    w = np.empty(N_WORK)
+    w = scratch(N_WORK)
     beta = loc[0]          # > 0: local integration (Family.local), the states solved here
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]

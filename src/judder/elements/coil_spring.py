@@ -23,6 +23,7 @@ from judder.elements._axial import poly_stop
 from judder.elements._geom import add_force, line
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Damping, Force, Length, Stiffness
 from judder.model.schema import PointRef, Strict
 
@@ -76,9 +77,9 @@ def pack(spec: CoilSpringSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    w = np.empty(12)
-    ai = np.empty(3)
-    aj = np.empty(3)
+    w = scratch(12)
+    ai = scratch(3)
+    aj = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

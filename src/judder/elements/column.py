@@ -27,6 +27,7 @@ from judder.elements._axial import axial_torque, axis_rate, poly_stop, smooth_co
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, Family, Packed
 from judder.elements.bushing import frame_fp
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Angle, Q, RotDamping, Torque
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -84,7 +85,7 @@ def stop_torque(phi, w, lo, hi, c1, c2, c3, cd, fade):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    a = np.empty(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

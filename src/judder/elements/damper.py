@@ -25,6 +25,7 @@ from judder.elements._geom import add_force, line
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Layout, Packed
 from judder.errors import ModelError
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Damping, Number, Stiffness
 from judder.model.schema import PointRef, Strict
 
@@ -199,9 +200,9 @@ def series_velocity(tab, o, n, pchip, se, sc, km, cm, s, Ldot):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    w = np.empty(12)
-    ai = np.empty(3)
-    aj = np.empty(3)
+    w = scratch(12)
+    ai = scratch(3)
+    aj = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

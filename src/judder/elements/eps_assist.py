@@ -56,6 +56,7 @@ from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Famil
 from judder.elements.bushing import FRAME, frame_fp
 from judder.elements.hydraulic_valve import twist
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Q, RotDamping, RotStiffness, Torque, Velocity
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -200,7 +201,7 @@ def pack(spec: EpsAssistSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    a = np.empty(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bi, bj, bh = ip[e, IP_BI], ip[e, IP_BJ], ip[e, N_COMMON]
         f = fp[e]

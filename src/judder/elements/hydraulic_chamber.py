@@ -31,6 +31,7 @@ from judder.elements.base import IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.elements.hydraulic_valve import VALVE, node_outflow, valve_row, valves_on
 from judder.errors import ModelError
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Q
 from judder.model.schema import GROUND, Strict
 
@@ -163,9 +164,9 @@ def pack(spec: HydraulicChamberSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    w = np.empty(12)
-    ai = np.empty(3)
-    aj = np.empty(3)
+    w = scratch(12)
+    ai = scratch(3)
+    aj = scratch(3)
     for e in range(ip.shape[0]):
         f = fp[e]
         k = ip[e, IP_STATE]

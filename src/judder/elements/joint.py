@@ -18,6 +18,7 @@ from judder.elements._geom import add_force, add_torque
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, N_COMMON, Family, Layout, Packed
 from judder.elements.bushing import FRAME, O_AI, O_AJ, O_SI, O_SJ, frame, frame_fp, lever
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Damping, RotDamping, RotStiffness, Stiffness
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -74,8 +75,8 @@ def pack(spec: JointSpec, ctx) -> Packed:
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
     # frames in arrays (the axis pairs index their columns); points, fp and kin read in place:
     # slices cost reference-count updates
-    Mi = np.empty(9)
-    Mj = np.empty(9)
+    Mi = scratch(9)
+    Mj = scratch(9)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

@@ -31,6 +31,7 @@ from judder.elements._geom import add_force
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.elements.bushing import FRAME, frame_fp
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Angle, Force, Length
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -122,7 +123,7 @@ def _series(f, o, n, th):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    a = np.empty(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

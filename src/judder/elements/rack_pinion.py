@@ -62,6 +62,7 @@ from judder.elements._geom import add_force, add_torque, body_frame, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.elements.bushing import frame_fp
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Angle, Damping, Force, Length, Number, Stiffness, Torque, Velocity
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -168,13 +169,13 @@ def _ramp(x, e):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    pc = np.empty(3)
-    pr = np.empty(3)
-    vc = np.empty(3)
-    vr = np.empty(3)
-    ac = np.empty(3)
-    ar = np.empty(3)
-    M = np.empty(9)
+    pc = scratch(3)
+    pr = scratch(3)
+    vc = scratch(3)
+    vr = scratch(3)
+    ac = scratch(3)
+    ar = scratch(3)
+    M = scratch(9)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

@@ -20,6 +20,7 @@ from judder.elements._axial import axial_torque, axis_rate
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.elements.bushing import FRAME, frame_fp
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import RotDamping
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -42,7 +43,7 @@ def pack(spec: RateFeedbackSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    a = np.empty(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

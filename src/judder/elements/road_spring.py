@@ -16,6 +16,7 @@ import numpy as np
 from judder.elements._geom import add_force, body_point
 from judder.elements.base import IP_BJ, IP_OUT, N_COMMON, Family, Packed
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Damping, Length, Stiffness
 from judder.model.schema import GROUND, PointRef, Strict
 
@@ -53,9 +54,9 @@ def pack(spec: RoadSpringSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    p = np.empty(3)
-    vp = np.empty(3)
-    a = np.empty(3)
+    p = scratch(3)
+    vp = scratch(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bj = ip[e, IP_BJ]
         f = fp[e]

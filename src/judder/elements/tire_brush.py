@@ -52,6 +52,7 @@ from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Famil
 from judder.elements.tire_mf import GroundContact
 from judder.errors import ModelError
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.tire import brst as S
 from judder.tire import brush as B
 from judder.tire.contact import cross, road_plane, road_velocity
@@ -63,6 +64,7 @@ OUTPUTS = ["Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "vx", 
 UNITS = ["N", "N", "N", "N*m", "N*m", "N*m", "", "rad", "rad", "m/s", "m/s", "m/s", "rad/s", "m", "m", "m",
          "m", "m", "m", "", "m", "m", "m", "", ""]
 N_OUT = len(OUTPUTS)
+B_N_OUT, B_N_FRICTION = B.N_OUT, B.N_FRICTION    # scratch sizes: literal globals
 ODE_STEP = 1e-7          # s: the tread's rate outside the integrator (statics, linearisation)
 N_IP = 10                # bp offset, road offset, elements, rows, 4 inputs, node outputs, friction map (0/1)
 # per node with ``node_outputs`` (brst.PROF_NAMES: the per-element view of BRST's profile)
@@ -152,15 +154,15 @@ def pack(spec: TireBrushSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout, loc):
-    C = np.empty(3)
-    vC = np.empty(3)
-    aC = np.empty(3)
-    res = np.empty(B.N_OUT)
-    el = np.empty(4)
-    fr = np.empty(B.N_FRICTION)
-    pn = np.empty(400)          # the line load per node (elements <= 400), the same in every row
-    limn = np.empty(400)        # its static friction limit mu(0, p) p
-    dmn = np.empty(400)         # p min(dmu/ds(0), 0): the slide speed's uniqueness bound
+    C = scratch(3)
+    vC = scratch(3)
+    aC = scratch(3)
+    res = scratch(B_N_OUT)
+    el = scratch(4)
+    fr = scratch(B_N_FRICTION)
+    pn = scratch(400)          # the line load per node (elements <= 400), the same in every row
+    limn = scratch(400)        # its static friction limit mu(0, p) p
+    dmn = scratch(400)         # p min(dmu/ds(0), 0): the slide speed's uniqueness bound
     beta = loc[0]
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]

@@ -38,6 +38,7 @@ from judder.elements._geom import apply_contact, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, IP_STATE, N_COMMON, Family, Packed
 from judder.errors import ModelError
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Damping, Dir3, Number, Q
 from judder.model.schema import GROUND, PointRef, Strict
 from judder.tire import _layout as L
@@ -53,6 +54,7 @@ UNITS = ["N", "N", "N", "N*m", "N*m", "N*m", "", "rad", "rad", "m/s", "m/s", "m/
          "m", "m", "m", "", "m"]
 N_OUT = len(OUTPUTS)
 SIZE = L.SIZE
+MF_N_OUT = L.N_OUT     # a scratch size: a literal global
 
 
 class GroundContact(Strict):
@@ -174,11 +176,11 @@ def vertical_force(p, rho, rho_dot, rl, rw, gamma, omega, dpi, c):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    C = np.empty(3)
-    vC = np.empty(3)
-    aC = np.empty(3)
-    pl = np.empty(SIZE)
-    mf = np.empty(L.N_OUT)
+    C = scratch(3)
+    vC = scratch(3)
+    aC = scratch(3)
+    pl = scratch(SIZE)
+    mf = scratch(MF_N_OUT)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

@@ -28,6 +28,7 @@ from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.elements.bushing import FRAME, N_WORK, OUTPUTS, UNITS, W_G, W_X, W_XD, apply_generalised, deflection, lever
 from judder.errors import ModelError
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Dir3
 from judder.model.schema import PointRef, Strict
 
@@ -87,7 +88,7 @@ def pack(spec: TireRingSpec, ctx) -> Packed:
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    w = np.empty(N_WORK)
+    w = scratch(N_WORK)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

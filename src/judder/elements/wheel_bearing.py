@@ -28,6 +28,7 @@ from judder.elements._geom import add_force, add_torque, body_frame, body_point
 from judder.elements.base import IP_BI, IP_BJ, IP_OUT, Family, Packed
 from judder.elements.bushing import frame_fp
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.model.quantity import Damping, Length, Q, RotDamping, RotStiffness, Stiffness, Torque
 from judder.model.schema import Orientation, PointRef, Strict
 
@@ -83,16 +84,16 @@ def play_force(z, half, k):
 
 @njit(cache=False)
 def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
-    Mi = np.empty(9)
-    Mj = np.empty(9)
-    pi = np.empty(3)
-    pj = np.empty(3)
-    vi = np.empty(3)
-    vj = np.empty(3)
-    ai = np.empty(3)
-    aj = np.empty(3)
-    g = np.empty(3)
-    a = np.empty(3)
+    Mi = scratch(9)
+    Mj = scratch(9)
+    pi = scratch(3)
+    pj = scratch(3)
+    vi = scratch(3)
+    vj = scratch(3)
+    ai = scratch(3)
+    aj = scratch(3)
+    g = scratch(3)
+    a = scratch(3)
     for e in range(ip.shape[0]):
         bi = ip[e, IP_BI]
         bj = ip[e, IP_BJ]

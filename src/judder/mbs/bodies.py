@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from judder.jit import njit
+from judder.mbs.borrow import scratch
 from judder.mbs.rotations import quat_to_matrix
 
 NBS = 13          # states per body
@@ -76,7 +77,7 @@ def body_kinematics_one(y, b, kin, R):
 @njit(cache=False)
 def body_kinematics(y, nb, kin):
     """Fill ``kin`` rows for every body; the last row is ground."""
-    R = np.empty((3, 3))
+    R = scratch(9).reshape((3, 3))
     for b in range(nb):
         body_kinematics_one(y, b, kin, R)
     g = nb

@@ -94,7 +94,8 @@ def kernel_sources(modules: list[str], root: Path = _PKG) -> list[Path]:
 
 
 def _kernel_modules() -> list[str]:
-    mods = ["judder.mbs.arrays", "judder.mbs.bodies", "judder.mbs.signals", "judder.elements.registry",
+    mods = ["judder.mbs.arrays", "judder.mbs.bodies", "judder.mbs.signals", "judder.mbs.borrow",
+            "judder.elements.registry",
             "judder.solve.newton",
             "judder.solve.kernels"]
     return mods + [f.kernel.__module__ for f in families().values()]
@@ -147,7 +148,8 @@ def _source() -> str:
              "from numba import njit",
              "from judder.mbs.bodies import body_kinematics, body_dynamics, body_kinematics_one, body_dynamics_one",
              "from judder.mbs.bodies import MASSLESS, massless_dynamics_one",
-             "from judder.mbs.signals import eval_inputs", "from judder.mbs.arrays import ModelArrays"]
+             "from judder.mbs.signals import eval_inputs", "from judder.mbs.arrays import ModelArrays",
+             "from judder.mbs.borrow import borrowed, scratch"]
     for k, f in enumerate(fams):
         lines.append(f"from {f.kernel.__module__} import {f.kernel.__name__} as _k{k}")
     lines += ["", "", "@njit(cache=True)", "def rhs(t, y, u, ydot, M, W):",

@@ -27,6 +27,7 @@ from judder.solve.newton import record_quaternions, schur_factor, schur_solve, t
 
 rhs = None  # bound to the generated right-hand side in the generated module
 rhs_elements = None  # and to its element part (forces on the kinematics already in W)
+borrowed = scratch = None  # judder.mbs.borrow's, imported by the generated module (they need Numba)
 
 # --- BEGIN KERNELS ---
 
@@ -111,7 +112,7 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
     yp = y.copy()
     f0 = np.empty(n)
     f1 = np.empty(n)
-    R = np.empty((3, 3))
+    R = scratch(9).reshape((3, 3))
     ng = gsel.shape[0]
     if ng == 0:
         ng = gptr.shape[0] - 1
@@ -215,9 +216,10 @@ def sensors_of(y, W, ydot, chi, chf, out):
     outputs an evaluation at y left in W (transfer paths vary ydot alone)."""
     kin = W[0]
     eout = W[2]
-    q = np.empty(3)
-    a = np.empty(3)
-    b2 = np.empty(3)
+    q = scratch(3)
+    a = scratch(3)
+    b2 = scratch(3)
+    al = scratch(3)
     for c in range(chi.shape[0]):
         kind = chi[c, 0]
         b = chi[c, 1]
@@ -250,7 +252,6 @@ def sensors_of(y, W, ydot, chi, chf, out):
             q[2] = kin[b, 14] + w[0] * a[1] - w[1] * a[0]
         elif kind == 2 or kind == 4:  # acceleration / angular acceleration
             o = 13 * b
-            al = np.empty(3)
             for k in range(3):
                 al[k] = R[3 * k] * ydot[o + 10] + R[3 * k + 1] * ydot[o + 11] + R[3 * k + 2] * ydot[o + 12]
             if kind == 4:
@@ -319,6 +320,10 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     [6] status, [7] index of the worst state at failure, [8] Newton iterations, [9] partial
     Jacobian renewals. Returns the time reached.
     """
+    # the arguments without reference counts (judder.mbs.borrow): the caller holds them
+    yn, ynm1, yold, hist, J, NW, t_out = borrowed((yn, ynm1, yold, hist, J, NW, t_out))
+    M, W, typ, sc, cptr, cidx, rptr, ridx, JG = borrowed((M, W, typ, sc, cptr, cidx, rptr, ridx, JG))
+    chi, chf, iopt, fopt, out, yout, stats = borrowed((chi, chf, iopt, fopt, out, yout, stats))
     n = yn.shape[0]
     nb = M.nb
     maxit = iopt[0]
@@ -335,8 +340,8 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     hmax = fopt[3] if adaptive else h
     nc = chi.shape[0]
     hnext = h
-    tau = np.empty(4)
-    lw = np.empty(4)
+    tau = scratch(4)
+    lw = scratch(4)
     rtol = fopt[0]
     qJ = NW.qJ
     RG = (NW.rg_ptr, NW.rg_idx)
@@ -344,12 +349,8 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     iw = 0
     du = np.zeros(0)
     hnm1 = hist[0]
-    y = np.empty(n)
-    f = np.empty(n)
-    r = np.empty(n)
-    a = np.empty(n)
-    ypred = np.empty(n)
-    ydot = np.empty(n)
+    # the step's vectors live in the workspace: borrowed with it, views of them are not counted
+    y, f, r, a, ypred, ydot = NW.step[0], NW.step[1], NW.step[2], NW.step[3], NW.step[4], NW.step[5]
     t = t0
     jac_age = int(hist[4])      # kept across calls: a controller splits the run into short calls
     lidx = NW.lidx              # states their elements solve over the step (local integration)
@@ -632,6 +633,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
 def repeat_solve(r, nb, NW, ncalls):
     """Solve with the Newton matrix's factors ``ncalls`` times (a benchmark without the ~8 us of
     Python call overhead a call from Python carries with the workspace's 30 arrays)."""
+    r, NW = borrowed((r, NW))
     r0 = r.copy()
     s = 0.0
     for _k in range(ncalls):
@@ -645,6 +647,7 @@ def repeat_solve(r, nb, NW, ncalls):
 @njit(cache=True)
 def repeat_rhs(t, y, M, W, ydot, ncalls):
     """Call the right-hand side ``ncalls`` times (for benchmarks without Python call overhead)."""
+    y, M, W, ydot = borrowed((y, M, W, ydot))
     du = np.zeros(0)
     s = 0.0
     for _k in range(ncalls):

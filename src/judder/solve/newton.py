@@ -49,6 +49,10 @@ class NewtonWorkspace(NamedTuple):
     vflag: np.ndarray     # per velocity row: 1, or 0 for a zero-mass link's (G = diag(flag) - beta J)
     mrows: np.ndarray     # the states of those rows (empty without zero-mass links)
     vdot: np.ndarray      # per state: the integration formula's derivative on those rows (sensors)
+    wa: np.ndarray        # schur_solve's work vectors (pose part, velocity part, state block):
+    wrt: np.ndarray       # allocated once here, not at every solve (docs/architecture.md,
+    wbz: np.ndarray       # "Reference counts and allocations")
+    step: np.ndarray      # integrate's six state vectors (iterate, f, residual, a, predictor, ydot)
 
 # --- BEGIN KERNELS ---
 
@@ -327,7 +331,7 @@ def schur_solve(r, nb, NW):
     adjp, adji, order, latp, lati = NW.adjp, NW.adji, NW.order, NW.latp, NW.lati
     nP = 7 * nb
     nV = 6 * nb
-    a = np.empty(nP)
+    a = NW.wa
     for b in range(nb):
         o = 13 * b
         for i in range(7):
@@ -335,7 +339,7 @@ def schur_solve(r, nb, NW):
             for l in range(7):
                 acc += Ppi[b, i, l] * r[o + l]
             a[7 * b + i] = acc
-    rt = np.empty(nV)
+    rt = NW.wrt
     for bi in range(nb):
         for k in range(6):
             i = 6 * bi + k
@@ -347,7 +351,7 @@ def schur_solve(r, nb, NW):
             rt[i] = acc
     mmax = Zi.shape[1]
     nside = lp.shape[1] // 7
-    bz = np.empty(mmax)
+    bz = NW.wbz
     Yz, BZ = NW.Yz, NW.BZ
     # two body slots (every block of two-body elements) with a literal count, unrolled as before
     for e in range(zblk.shape[0]):

@@ -236,7 +236,8 @@ def newton_workspace(cm: CompiledModel, local: bool = False) -> NewtonWorkspace:
         rb_ptr=rb_ptr, rb_idx=rb_idx, Yz=np.zeros((nz, mmax, 6 * nside)), BZ=np.zeros((nz, mmax)),
         lidx=np.ascontiguousarray(lidx, dtype=np.int64), LUd=np.zeros((max(nb, 1), 6, 6)),
         LUl=np.zeros((max(len(lati), 1), 6, 6)), LUu=np.zeros((max(len(lati), 1), 6, 6)),
-        **massless_workspace(cm.M.bodies, nb, cm.n))
+        **massless_workspace(cm.M.bodies, nb, cm.n), wa=np.zeros(max(7 * nb, 1)), wrt=np.zeros(max(nV, 1)),
+        wbz=np.zeros(mmax), step=np.zeros((6, cm.n)))
 
 
 def jacobian_columns(cm: CompiledModel, lidx: np.ndarray) -> tuple:
