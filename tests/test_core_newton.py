@@ -162,3 +162,29 @@ def test_schur_solve_with_pivots_after_fill_on_the_car():
     code.schur_solve(x, cm.nb, NW)
     ref = np.linalg.solve(G, r)
     assert np.abs(x - ref).max() < 1e-7 * np.abs(ref).max()
+
+
+def test_pose_structure_of_a_car_is_used_and_solves_as_the_dense_path():
+    """On a real model the pose blocks have the pose rates' structure (``pose_structured``), and
+    the solve that skips their exact zeros gives the dense path's result bit for bit, which a dense
+    LU of G = I - beta J confirms; a model whose T breaks the structure takes the dense path."""
+    from judder.vehicle.car import compile_car
+    cm = compile_car()
+    y = cm.y0.copy()
+    J = cm.jacobian(0.0, y)
+    beta = 2 * 5e-4 / 3
+    NW = newton_workspace(cm)
+    code = cm.code
+    assert code.schur_factor(J, beta, cm.nb, NW)
+    assert NW.pose_sparse[0] == 1
+    r0 = np.random.default_rng(3).standard_normal(cm.n)
+    r_fast = r0.copy()
+    code.schur_solve(r_fast, cm.nb, NW)
+    NW.pose_sparse[0] = 0
+    r_dense = r0.copy()
+    code.schur_solve(r_dense, cm.nb, NW)
+    assert np.array_equal(r_fast, r_dense)
+    d = np.linalg.solve(np.eye(cm.n) - beta * J, r0)
+    assert np.abs(r_fast - d).max() <= 1e-9 * np.abs(d).max()
+    NW.T[0, 0, 4] = 1e-3                 # a position row reaching an angular velocity
+    assert not code.pose_structured(NW.Ppi, NW.T, cm.nb)

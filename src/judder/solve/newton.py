@@ -53,6 +53,7 @@ class NewtonWorkspace(NamedTuple):
     wrt: np.ndarray       # allocated once here, not at every solve (docs/architecture.md,
     wbz: np.ndarray       # "Reference counts and allocations")
     step: np.ndarray      # integrate's six state vectors (iterate, f, residual, a, predictor, ydot)
+    pose_sparse: np.ndarray  # [0] = 1 when every body's Ppi and T have the pose-rate structure
 
 # --- BEGIN KERNELS ---
 
@@ -194,13 +195,18 @@ def block_lu_solve(D, Lb, Ub, piv, order, latp, lati, b):
         b0 = 6 * k
         for c in range(6):
             v = b[b0 + c]
-            if v != 0.0:
-                for i in range(c + 1, 6):
-                    b[b0 + i] -= D[k, i, c] * v
-                for q in range(latp[k], latp[k + 1]):
-                    o = 6 * lati[q]
-                    for i in range(6):
-                        b[o + i] -= Lb[q, c, i] * v
+            for i in range(c + 1, 6):
+                b[b0 + i] -= D[k, i, c] * v
+        # each later block's entry sees block k's columns in the order c = 0..5, as in the
+        # column-by-column sweep (its own block's values are final by then): six independent
+        # accumulators, which the compiler vectorises
+        for q in range(latp[k], latp[k + 1]):
+            o = 6 * lati[q]
+            for i in range(6):
+                acc = b[o + i]
+                for c in range(6):
+                    acc -= Lb[q, c, i] * b[b0 + c]
+                b[o + i] = acc
     for p in range(nblk - 1, -1, -1):
         k = order[p]
         b0 = 6 * k
@@ -213,6 +219,23 @@ def block_lu_solve(D, Lb, Ub, piv, order, latp, lati, b):
                 for j in range(6):
                     acc -= Ub[q, c, j] * b[o + j]
             b[b0 + c] = acc / D[k, c, c]
+
+
+@njit(cache=True)
+def pose_structured(Ppi, T, nb):
+    """True when the pose blocks have the structure of the pose rates (r' = v, q' = q w / 2): Ppi
+    identity on the position rows, zero between position and quaternion, and T's position row i
+    only in v_i, its quaternion rows only in w. Then ``schur_solve`` skips the exact zeros: the
+    same sums, a third of the products (checked at every factorisation, so any model is safe)."""
+    for b in range(nb):
+        for i in range(7):
+            for l in range(7):
+                if (i < 3 or l < 3) and Ppi[b, i, l] != (1.0 if i == l else 0.0):
+                    return False
+            for k in range(6):
+                if (k != i if i < 3 else k < 3) and T[b, i, k] != 0.0:
+                    return False
+    return True
 
 
 @njit(cache=True)
@@ -242,6 +265,7 @@ def schur_factor(J, beta, nb, NW):
                 for l in range(7):
                     acc += Ppi[b, i, l] * (-beta * J[o + l, o + 7 + k])
                 T[b, i, k] = acc
+    NW.pose_sparse[0] = 1 if pose_structured(Ppi, T, nb) else 0
     S[:, :] = 0.0   # fill-in positions must start at zero
     for bi in range(nb):
         for k in range(6):
@@ -332,8 +356,18 @@ def schur_solve(r, nb, NW):
     nP = 7 * nb
     nV = 6 * nb
     a = NW.wa
+    sparse = NW.pose_sparse[0] == 1
     for b in range(nb):
         o = 13 * b
+        if sparse:               # pose_structured: the same sums without their exact zeros
+            for i in range(3):
+                a[7 * b + i] = Ppi[b, i, i] * r[o + i]
+            for i in range(3, 7):
+                acc = 0.0
+                for l in range(3, 7):
+                    acc += Ppi[b, i, l] * r[o + l]
+                a[7 * b + i] = acc
+            continue
         for i in range(7):
             acc = 0.0
             for l in range(7):
@@ -365,12 +399,24 @@ def schur_solve(r, nb, NW):
     block_lu_solve(NW.LUd, NW.LUl, NW.LUu, spiv, order, latp, lati, rt)
     for b in range(nb):
         o = 13 * b
-        for i in range(7):
-            acc = a[7 * b + i]
-            for k in range(6):
-                acc -= T[b, i, k] * rt[6 * b + k]
-            a[7 * b + i] = acc
-            r[o + i] = acc
+        if sparse:
+            for i in range(3):
+                acc = a[7 * b + i] - T[b, i, i] * rt[6 * b + i]
+                a[7 * b + i] = acc
+                r[o + i] = acc
+            for i in range(3, 7):
+                acc = a[7 * b + i]
+                for k in range(3, 6):
+                    acc -= T[b, i, k] * rt[6 * b + k]
+                a[7 * b + i] = acc
+                r[o + i] = acc
+        else:
+            for i in range(7):
+                acc = a[7 * b + i]
+                for k in range(6):
+                    acc -= T[b, i, k] * rt[6 * b + k]
+                a[7 * b + i] = acc
+                r[o + i] = acc
         for k in range(6):
             r[o + 7 + k] = rt[6 * b + k]
     for e in range(zblk.shape[0]):

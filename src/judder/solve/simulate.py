@@ -237,7 +237,7 @@ def newton_workspace(cm: CompiledModel, local: bool = False) -> NewtonWorkspace:
         lidx=np.ascontiguousarray(lidx, dtype=np.int64), LUd=np.zeros((max(nb, 1), 6, 6)),
         LUl=np.zeros((max(len(lati), 1), 6, 6)), LUu=np.zeros((max(len(lati), 1), 6, 6)),
         **massless_workspace(cm.M.bodies, nb, cm.n), wa=np.zeros(max(7 * nb, 1)), wrt=np.zeros(max(nV, 1)),
-        wbz=np.zeros(mmax), step=np.zeros((6, cm.n)))
+        wbz=np.zeros(mmax), step=np.zeros((6, cm.n)), pose_sparse=np.zeros(1, dtype=np.int64))
 
 
 def jacobian_columns(cm: CompiledModel, lidx: np.ndarray) -> tuple:
