@@ -375,14 +375,22 @@ def schur_solve(r, nb, NW):
             a[7 * b + i] = acc
     rt = NW.wrt
     for bi in range(nb):
-        for k in range(6):
-            i = 6 * bi + k
-            acc = r[13 * bi + 7 + k]
-            for q in range(adjp[bi], adjp[bi + 1]):
-                o = 7 * adji[q]
-                for l in range(7):
-                    acc -= GVP[q, k, l] * a[o + l]
-            rt[i] = acc
+        # the body's six velocity rows at once: six independent sums (one would wait on each
+        # product in turn), each taking its terms in the order (coupled body, pose column) as before
+        o13 = 13 * bi + 7
+        c0, c1, c2, c3, c4, c5 = r[o13], r[o13 + 1], r[o13 + 2], r[o13 + 3], r[o13 + 4], r[o13 + 5]
+        for q in range(adjp[bi], adjp[bi + 1]):
+            o = 7 * adji[q]
+            for l in range(7):
+                al = a[o + l]
+                c0 -= GVP[q, 0, l] * al
+                c1 -= GVP[q, 1, l] * al
+                c2 -= GVP[q, 2, l] * al
+                c3 -= GVP[q, 3, l] * al
+                c4 -= GVP[q, 4, l] * al
+                c5 -= GVP[q, 5, l] * al
+        o6 = 6 * bi
+        rt[o6], rt[o6 + 1], rt[o6 + 2], rt[o6 + 3], rt[o6 + 4], rt[o6 + 5] = c0, c1, c2, c3, c4, c5
     mmax = Zi.shape[1]
     nside = lp.shape[1] // 7
     bz = NW.wbz
