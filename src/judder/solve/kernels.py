@@ -109,9 +109,8 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
     for k in range(du.shape[0]):
         u[k] += du[k]
     body_kinematics(y, nb, kin)
-    yp = y.copy()
-    f0 = np.empty(n)
-    f1 = np.empty(n)
+    own = (y.copy(), np.empty(n), np.empty(n))
+    yp, f0, f1 = borrowed(own)       # not counted in the kernels; ``own`` holds them to the end
     R = scratch(9).reshape((3, 3))
     ng = gsel.shape[0]
     if ng == 0:
@@ -138,6 +137,14 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
             for r in range(rptr[j], rptr[j + 1]):
                 i = ridx[r]
                 J[i, j] = (f1[i] - f0[i]) * inv
+    alive(own)
+
+
+@njit(cache=True)
+def alive(owners):
+    """A use of the owners of borrowed views: Numba releases a variable after its last use, so
+    this call at the end keeps them until then."""
+    return None
 
 
 @njit(cache=True)
@@ -347,7 +354,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     RG = (NW.rg_ptr, NW.rg_idx)
     RB = (NW.rb_ptr, NW.rb_idx)
     iw = 0
-    du = np.zeros(0)
+    du = NW.step[0, :0]         # no input offset (a view of borrowed memory: not counted)
     hnm1 = hist[0]
     # the step's vectors live in the workspace: borrowed with it, views of them are not counted
     y, f, r, a, ypred, ydot = NW.step[0], NW.step[1], NW.step[2], NW.step[3], NW.step[4], NW.step[5]
