@@ -13,7 +13,8 @@ right-hand sides: NRT_incref and NRT_decref 22 % of the samples, the allocations
   the whole call, and nothing borrowed is returned or stored.
 - ``scratch(n)``: a float64 vector of the literal length ``n`` on the calling function's stack
   (uninitialised, as ``np.empty``), for a kernel's small work vectors. It lives until that
-  function returns, so it must not be returned or stored.
+  function returns, so it must not be returned or stored; and each call site has one buffer for
+  the whole call, so a ``scratch`` inside a loop hands out the same memory at every pass.
 
 Both are Numba intrinsics, built when Numba activates (``judder.jit.built``): importing this module
 imports no Numba.
