@@ -9,8 +9,11 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 # constraints.txt pins the tested set (issue 21): a fresh clone installs what the suite passed with
+# pip byte-compiles the packages one file after another; compileall does it on every core (issue 19:
+# a fresh install 45 -> 39 s on 2 cores, the same .pyc files)
 $(STAMP): $(BIN)/python pyproject.toml constraints.txt
-	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[test]"
+	$(BIN)/python -m pip install --quiet --no-compile -c constraints.txt -e ".[test]"
+	$(BIN)/python -m compileall -q -j 0 "$$($(BIN)/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
 	touch $(STAMP)
 
 .PHONY: demo test bench bench-exudyn install
