@@ -31,6 +31,10 @@ class Lazy:
         self.__module__ = func.__module__
         self.__doc__ = func.__doc__
 
+    def build(self):
+        """The compiled object that replaces this one at activation."""
+        return _numba_njit(**self.options)(self.py_func)
+
     def __call__(self, *args, **kwargs):
         if self.dispatcher is None:
             activate()
@@ -90,7 +94,7 @@ def activate() -> None:
     _numba_njit = numba_njit
     while _lazy:                          # dispatchers made in definition order (callees first)
         f = _lazy.pop(0)
-        f.dispatcher = f.build() if type(f) is LazyBuilt else numba_njit(**f.options)(f.py_func)
+        f.dispatcher = f.build()
     # every module, not judder's alone: a test or a user's module that imported a kernel before
     # activation and compiles its own njit code around it needs the dispatcher too (a few ms)
     for mod in list(sys.modules.values()):
@@ -98,7 +102,7 @@ def activate() -> None:
         if not isinstance(d, dict):
             continue
         for key, val in list(d.items()):
-            if type(val) is Lazy or type(val) is LazyBuilt:
+            if type(val) in (Lazy, LazyBuilt):   # type, not isinstance: a proxy global may react to __class__
                 d[key] = val.dispatcher
 
 

@@ -159,10 +159,18 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
         raise ModelError(f"unknown path elements {bad}", field="paths")
     if not paths:
         raise ModelError("no path elements given", field="paths")
+    pset = set(paths)
+    # a zero-mass link's velocity is condensed out of the linear model (v_a = L x_r): a path at it
+    # has no force share of its own (the link passes it on) and its linearised wrench would miss L
+    light = set(massless_bodies(cm.M.bodies, cm.nb).tolist())
+    for e in cm.elements:
+        if e.name in pset and light.intersection(e.bodies):
+            link = cm.body_names[min(light.intersection(e.bodies))]
+            raise ModelError(f"path {e.name!r} acts on the zero-mass link {link!r}; transfer paths need bodies "
+                             "with mass on both sides: cut at the elements joining the link to them", field="paths")
     lin = lin or linearize(cm, y_ref, t, inputs=[input_name], outputs=[output], spin=spin)
     nb, n = cm.nb, lin.n
     A, B, C, D = lin.A, lin.B[:, [0]], lin.C[[0]], lin.D[[0]][:, [0]]
-    pset = set(paths)
     comp = _components(nb, [e.bodies for e in cm.elements if e.name not in pset])
     # the target's bodies: those the sensor is on (an element output counts its element's bodies)
     ch = cm.channel_names.index(output)
@@ -186,14 +194,6 @@ def transfer_paths(cm: CompiledModel, y_ref: np.ndarray, input_name: str, output
                                  "another part: " + ("both its bodies are in the receiver" if len(sides) == 2
                                                      else "neither of its bodies is"), field="paths")
             rbody[e.name] = sides[0]
-    # a zero-mass link's velocity is condensed out of the linear model (v_a = L x_r): a path at it
-    # has no force share of its own (the link passes it on) and its linearised wrench would miss L
-    light = set(massless_bodies(cm.M.bodies, nb).tolist())
-    for e in cm.elements:
-        if e.name in pset and light.intersection(e.bodies):
-            link = cm.body_names[min(light.intersection(e.bodies))]
-            raise ModelError(f"path {e.name!r} acts on the zero-mass link {link!r}; transfer paths need bodies "
-                             "with mass on both sides: cut at the elements joining the link to them", field="paths")
     # receiver states in the reduced coordinates: poses, velocities, non-path elements' states
     in_recv = np.zeros(n, bool)
     for b in recv:
