@@ -19,10 +19,14 @@ $(STAMP): $(BIN)/python pyproject.toml constraints.txt
 .PHONY: demo test bench bench-exudyn install
 install: $(STAMP)
 
+# `judder compile` compiles the kernels and the solver on every core when the cache lacks them
+# (issue 19: a cold start in about 65 s on 2 cores instead of 100-145 s on one); nothing when cached
 demo: $(STAMP)
+	$(BIN)/judder compile
 	$(BIN)/judder run judder_braking --report demo-output
 
 test: $(STAMP)
+	$(BIN)/judder compile
 	$(BIN)/python -m pytest -q -n 2
 
 bench: $(STAMP)

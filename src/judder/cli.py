@@ -56,6 +56,7 @@ _GROUPS = {
     "judder.maneuvers.cli": ("run", "sweep", "btv-paths"),
     "judder.measurement.cli": ("compare", "calibrate"),
     "judder.rigs.steering_cli": ("steering",),
+    "judder.mbs.warmup": ("compile",),
 }
 _registered: set[str] = set()
 

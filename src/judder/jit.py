@@ -17,6 +17,7 @@ import sys
 
 _lazy: list[Lazy] = []
 _numba_njit = None
+_cache_for = None           # judder.mbs.kernel_cache.cache_for once configured
 
 
 class Lazy:
@@ -32,8 +33,9 @@ class Lazy:
         self.__doc__ = func.__doc__
 
     def build(self):
-        """The compiled object that replaces this one at activation."""
-        return _numba_njit(**self.options)(self.py_func)
+        """The compiled object that replaces this one at activation: a dispatcher, cached under the
+        compiled closure's hash when the function is part of it (judder.mbs.kernel_cache)."""
+        return _dispatcher(self.py_func, self.options)
 
     def __call__(self, *args, **kwargs):
         if self.dispatcher is None:
@@ -48,10 +50,23 @@ class Lazy:
         return getattr(self.dispatcher, name)
 
 
+def _dispatcher(func, options: dict):
+    cache = _cache_for(func) if _cache_for is not None else None
+    if cache is None:
+        return _numba_njit(**options)(func)
+    d = _numba_njit(**{k: v for k, v in options.items() if k != "cache"})(func)
+    d._cache = cache                    # what njit(cache=True) sets, with the closure's locator
+    return d
+
+
 def njit(*args, **options):
     """``numba.njit``, deferred until Numba is active (same call forms: ``@njit``, ``@njit(...)``)."""
     if _numba_njit is not None:
-        return _numba_njit(*args, **options)
+        if args and callable(args[0]) and not options:
+            return _dispatcher(args[0], {})
+        if args:
+            return _numba_njit(*args, **options)
+        return lambda func: _dispatcher(func, options)
     if args and callable(args[0]) and not options:
         f = Lazy(args[0], {})
         _lazy.append(f)
@@ -87,10 +102,12 @@ def built(make):
 def activate() -> None:
     """Import Numba, compile-on-call dispatchers for every lazy function, patched into every
     module's globals. Idempotent."""
-    global _numba_njit
+    global _numba_njit, _cache_for
     if _numba_njit is not None and not _lazy:
         return
     from numba import njit as numba_njit
+    if _numba_njit is None:
+        _cache_for = _closure_cache()
     _numba_njit = numba_njit
     while _lazy:                          # dispatchers made in definition order (callees first)
         f = _lazy.pop(0)
@@ -104,6 +121,18 @@ def activate() -> None:
         for key, val in list(d.items()):
             if type(val) in (Lazy, LazyBuilt):   # type, not isinstance: a proxy global may react to __class__
                 d[key] = val.dispatcher
+
+
+def _closure_cache():
+    """``kernel_cache.cache_for`` configured for this process's closure, or None where the cache
+    folder cannot be used (each function then caches, or not, as its options say)."""
+    from judder.mbs import codegen, kernel_cache
+    try:
+        stamp, files = codegen.closure()
+        kernel_cache.configure(codegen.cache_dir(), stamp, files)
+    except OSError:
+        return None
+    return kernel_cache.cache_for
 
 
 def active() -> bool:

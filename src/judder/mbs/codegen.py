@@ -109,7 +109,13 @@ def _stamps(files: list[Path]) -> dict:
 
 
 def _source_hash(root: Path = _PKG, modules: list[str] | None = None) -> str:
-    """Hash of the judder source files the generated module depends on (``kernel_sources``).
+    """Hash of the judder source files the generated module depends on (``kernel_sources``)."""
+    return closure(root, modules)[0]
+
+
+def closure(root: Path = _PKG, modules: list[str] | None = None) -> tuple[str, list[str]]:
+    """(hash, files) of the judder source files compiled code can reach (``kernel_sources``): the
+    generated module's name covers the hash, and judder.mbs.kernel_cache keys the kernels by it.
 
     Parsing the closure's 50 files costs a process about 0.1 s, so the hash is kept in the cache
     folder with the files' and folders' stamps (as Python keeps .pyc files by time and size) and
@@ -122,8 +128,9 @@ def _source_hash(root: Path = _PKG, modules: list[str] | None = None) -> str:
     index = cache_dir() / f"source_hash_{key}.json"
     try:
         saved = json.loads(index.read_text())
-        if _stamps([Path(p) for p in saved["stamps"]["files"]]) == saved["stamps"]:
-            return saved["hash"]
+        files = [Path(p) for p in saved["stamps"]["files"]]
+        if _stamps(files) == saved["stamps"]:
+            return saved["hash"], [str(f) for f in files]
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         pass                             # absent, damaged or a file gone: recomputed below
     files = kernel_sources(mods, root)
@@ -139,7 +146,15 @@ def _source_hash(root: Path = _PKG, modules: list[str] | None = None) -> str:
             tmp.write_text(json.dumps({"hash": digest, "stamps": stamps}))
     except OSError:
         pass                             # an unwritable cache: the hash is recomputed next time
-    return digest
+    return digest, [str(f) for f in files]
+
+
+def kernel_call(k: int, fam) -> list[str]:
+    """The generated lines calling family ``fam``'s kernel (imported as ``_k<k>``) on its rows (the
+    compile helpers of judder.mbs.warmup compile each kernel for the types of these arguments)."""
+    return [f"    if rng[{k}, 1] > rng[{k}, 0]:",
+            f"        _k{k}(t, y, u, ip[rng[{k}, 0]:rng[{k}, 1]], fp[rng[{k}, 0]:rng[{k}, 1]], tab, "
+            f"kin, F, ydot, eout{', W[3]' if fam.local else ''})"]
 
 
 def _source() -> str:
@@ -158,19 +173,15 @@ def _source() -> str:
               "    body_kinematics(y, nb, kin)",
               "    F[:, :] = 0.0",
               "    ydot[:] = 0.0"]
-    for k, _f in enumerate(fams):
-        lines.append(f"    if rng[{k}, 1] > rng[{k}, 0]:")
-        lines.append(f"        _k{k}(t, y, u, ip[rng[{k}, 0]:rng[{k}, 1]], fp[rng[{k}, 0]:rng[{k}, 1]], tab, "
-                     f"kin, F, ydot, eout{', W[3]' if _f.local else ''})")
+    for k, f in enumerate(fams):
+        lines += kernel_call(k, f)
     lines += ["    body_dynamics(y, nb, bp, grav, kin, F, ydot)", "", ""]
     # the element forces alone, on the kinematics already in W (the grouped Jacobian's sub-models)
     lines += ["@njit(cache=True)", "def rhs_elements(t, y, u, ydot, M, W):",
               "    ip, fp, tab, rng = M.ip, M.fp, M.tab, M.rng",
               "    kin, F, eout = W[0], W[1], W[2]"]
-    for k, _f in enumerate(fams):
-        lines.append(f"    if rng[{k}, 1] > rng[{k}, 0]:")
-        lines.append(f"        _k{k}(t, y, u, ip[rng[{k}, 0]:rng[{k}, 1]], fp[rng[{k}, 0]:rng[{k}, 1]], tab, "
-                     f"kin, F, ydot, eout{', W[3]' if _f.local else ''})")
+    for k, f in enumerate(fams):
+        lines += kernel_call(k, f)
     lines += ["", ""]
     body = ""
     for f in _TEMPLATES:
@@ -205,15 +216,19 @@ def _numba_setup() -> None:
         pass
 
 
+def module_name(src: str | None = None) -> str:
+    """The generated module's name. It covers the generated text too: a process whose registry
+    predates an edit writes a module under another name instead of a stale one under this name."""
+    src = _source() if src is None else src
+    return "judder_gen_" + hashlib.sha256((_source_hash() + src).encode()).hexdigest()[:16]
+
+
 def _load_module():
     from judder.jit import activate
     activate()           # Numba now: the generated code's callees must be dispatchers (judder.jit)
     _numba_setup()
     src = _source()
-    # the name covers the generated text too: a process whose registry predates an edit writes a
-    # module under another name instead of a stale one under the current name
-    digest = hashlib.sha256((_source_hash() + src).encode()).hexdigest()[:16]
-    name = f"judder_gen_{digest}"
+    name = module_name(src)
     path = cache_dir() / f"{name}.py"
     # the name hashes the text, so a file there with other text is damaged (truncated by a full
     # disk or a killed writer): written again, which also makes Numba drop its cache of it
