@@ -150,14 +150,17 @@ def pack(spec: RackPinionSpec, ctx) -> Packed:
     ff = spec.rack_friction()
     law = spec.yoke_law() if yoke else dict.fromkeys(("k", "kp", "q_s", "q_e", "eps", "tan"), 0.0)
     fp += [law["k"], law["kp"], law["q_s"], law["q_e"], law["eps"], law["tan"], ff, spec.friction_velocity]
-    outputs = ["theta", "x_rack", "dx", "penetration", "force", "pinion_torque"]
-    units = ["rad", "m", "m", "m", "N", "N*m"]
+    # dx_rate and the law's slopes dF/d(dx), dF/d(dx_rate): the integrator tracks them in its Newton
+    # matrix between Jacobians (Packed.tangent; a closing tooth contact's stiffness jumps)
+    outputs = ["theta", "x_rack", "dx", "penetration", "force", "pinion_torque", "dx_rate", "mesh_stiffness",
+               "mesh_damping"]
+    units = ["rad", "m", "m", "m", "N", "N*m", "m/s", "N/m", "N*s/m"]
     extended = yoke or ff > 0
     if extended:
         outputs, units = outputs + ["yoke_lift", "friction"], units + ["m", "N"]
     return Packed(ip=[int(yoke) + 2 * int(extended)], fp=fp, n_states=1, state_names=["theta"], y0=[0.0],
                   state_scales=[1e-8 / spec.pinion_radius], outputs=outputs, output_units=units,
-                  nonsmooth=not yoke)
+                  nonsmooth=not yoke, tangent=(0, 2, 6, 7, 8))
 
 
 @njit(inline="always")
@@ -198,6 +201,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         q = Rp * y[k] - x
         qd = Rp * wrel - xd
         Fq = 0.0
+        kq = 0.0                 # dFq/dq and dFq/dq'
+        cq = 0.0
         mode = ip[e, N_COMMON]
         lift = 0.0
         if mode & 1:
@@ -210,6 +215,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
             Fq = 2.0 * km * q - (2.0 * km - kp) * (r1 - r2) + (km - kp) * (r3 - r4)
             slope = 2.0 * km - (2.0 * km - kp) * (s1 + s2) + (km - kp) * (s3 + s4)
             Fq += C / km * slope * qd
+            kq = slope                           # the damping term's change with q left out
+            cq = C / km * slope
             lift = (r1 + r2 - r3 - r4) / ta      # yoke travel y = tooth travel past q_s over tan(alpha)
             pen = 0.0
         else:
@@ -220,6 +227,8 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
                 mag = K * r ** n + C * (sg * qd) * r ** (n + 1.0)
                 if mag > 0.0:
                     Fq = sg * mag
+                    kq = (K * n * r ** (n - 1.0) + C * (sg * qd) * (n + 1.0) * r ** n) / ref
+                    cq = C * r ** (n + 1.0)
             else:
                 pen = 0.0
         Ft = Fq
@@ -242,9 +251,12 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         eout[o + 3] = pen
         eout[o + 4] = Fq
         eout[o + 5] = -T
+        eout[o + 6] = qd
+        eout[o + 7] = kq
+        eout[o + 8] = cq
         if mode & 2:
-            eout[o + 6] = lift
-            eout[o + 7] = fr
+            eout[o + 9] = lift
+            eout[o + 10] = fr
 
 
 FAMILY = Family(name="rack_pinion", tags=("rack_pinion",), schema=RackPinionSpec, kernel=kernel, pack=pack,

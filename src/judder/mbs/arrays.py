@@ -32,3 +32,5 @@ class JacobianGroups(NamedTuple):
     gcols: np.ndarray
     gbptr: np.ndarray         # group g's bodies (kinematics recomputed): gbidx[gbptr[g]:gbptr[g + 1]]
     gbidx: np.ndarray
+    tq: np.ndarray            # (m, 2) output indices of q and q' of each tracked law (CompiledModel.tangents)
+    TA: np.ndarray            # (m, 2, n) their derivatives dq/dy, dq'/dy, written by the grouped Jacobian

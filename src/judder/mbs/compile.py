@@ -93,6 +93,8 @@ class CompiledModel:
     local_states: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     # those of them solved locally even without ``local_integration`` (``Family.always_local``)
     always_local_states: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    # (m, 5) per tracked scalar law (Packed.tangent): state s, outputs q, q', dF/dq, dF/dq'
+    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 5), dtype=np.int64))
 
     # -- compiled functions -------------------------------------------------------------------
     @property
@@ -333,7 +335,10 @@ def compile_model(model: Model, file: str | None = None, jacobian: str = "auto")
     pat = sparsity(nb, n, infos)
     cptr, cidx, rptr, ridx = _colour(pat)
 
-    JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1, jacobian)
+    # the tracked scalar laws (Packed.tangent): global state s and output indices q, q', dF/dq, dF/dq'
+    tangents = np.asarray([[start[k] + p[2].tangent[0]] + [p[5] + o for o in p[2].tangent[1:]]
+                           for k, p in enumerate(packed) if p[2].tangent is not None], dtype=np.int64).reshape(-1, 5)
+    JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1, jacobian, tangents)
     names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
     sc = np.concatenate([_body_sc(bp[:nb]), sc_z])
     typ = np.concatenate([np.tile(_BODY_TYP, nb), typ_z])
@@ -345,7 +350,8 @@ def compile_model(model: Model, file: str | None = None, jacobian: str = "auto")
                        model_hash=model_hash(model), JG=JG, state_units=_BODY_UNITS * nb + unit_z,
                        state_blocks=_state_blocks(zgroups, infos, nb),
                        local_states=_local_states(packed, infos, start),
-                       always_local_states=_local_states(packed, infos, start, always=True))
+                       always_local_states=_local_states(packed, infos, start, always=True),
+                       tangents=tangents)
     if any(b.is_massless for b in model.bodies.values()):
         from judder.solve.massless import support_massless
         support_massless(cm)       # a free spin of a zero-mass link damped, an unsupported one an error
@@ -470,7 +476,7 @@ def sparsity(nb: int, n: int, infos: list[ElementInfo]) -> np.ndarray:
     return pat
 
 
-def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto"):
+def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto", tangents=None):
     """Sub-models for the grouped Jacobian: per body, the rows of the elements acting on it (with its
     13 columns); per element with internal states, its own row and the rows of the elements that
     read its states (with those columns). Rows are copies (same state and output offsets);
@@ -478,6 +484,7 @@ def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto"):
 
     Worth it when the coloured Jacobian needs many colours (a chassis meeting every element); for a
     small or chain-like model the coloured one is cheaper and is used (no groups)."""
+    tangents = np.zeros((0, 5), dtype=np.int64) if tangents is None else tangents
     nfam = rng.shape[0]
     fam_of = np.zeros(len(ip), dtype=np.int64)
     for f in range(nfam):
@@ -513,7 +520,9 @@ def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto"):
     gbidx = np.asarray([b for t in touched for b in t], dtype=np.int64)
     ipS = ip[rows_all] if rows_all else ip[:0]
     fpS = fp[rows_all] if rows_all else fp[:0]
-    return JacobianGroups(np.ascontiguousarray(ipS), np.ascontiguousarray(fpS), rngS, gptr, gcols, gbptr, gbidx)
+    tq = np.ascontiguousarray(tangents[:, 1:3])
+    return JacobianGroups(np.ascontiguousarray(ipS), np.ascontiguousarray(fpS), rngS, gptr, gcols, gbptr, gbidx,
+                          tq, np.zeros((len(tq), 2, n)))
 
 
 _QUNITS = {"pos": "m", "vel": "m/s", "acc": "m/s^2", "angvel": "rad/s", "angacc": "rad/s^2"}

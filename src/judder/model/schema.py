@@ -316,6 +316,9 @@ class SimulationSettings(Strict):
     error_scale: Annotated[float, Field(gt=0)] = 100.0
     error_rtol: Annotated[float, Field(ge=0)] = 1e-4
     step_max: Q("time") = 0.0
+    # the Newton matrix follows switching laws' slopes (a tooth contact) by a low-rank update
+    # between Jacobians (docs/architecture.md, "Switching laws in the Newton matrix")
+    switch_tangents: bool = True
 
 
 def _element_union():

@@ -112,6 +112,10 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
     own = (y.copy(), np.empty(n), np.empty(n))
     yp, f0, f1 = borrowed(own)       # not counted in the kernels; ``own`` holds them to the end
     R = scratch(9).reshape((3, 3))
+    eout = W[2]
+    tq, TA = JG.tq, JG.TA
+    mt = tq.shape[0]
+    tb = scratch(16)              # the tracked laws' q, q' at the group's base evaluation (8 laws)
     ng = gsel.shape[0]
     if ng == 0:
         ng = gptr.shape[0] - 1
@@ -122,6 +126,9 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
         Mg = ModelArrays(M.nb, M.bodies, M.gravity, ipS, fpS, M.tab, rngS[g], M.sig_kind, M.sig_par, M.sig_tab)
         b0, b1 = gbptr[g], gbptr[g + 1]
         _group_eval(t, y, u, Mg, W, gbidx, b0, b1, f0)
+        for m in range(min(mt, 8)):
+            tb[2 * m] = eout[tq[m, 0]]
+            tb[2 * m + 1] = eout[tq[m, 1]]
         for q in range(gptr[g], gptr[g + 1]):
             j = gcols[q]
             h = 1.5e-8 * max(abs(y[j]), typ[j])
@@ -137,6 +144,9 @@ def fd_jacobian_grouped(t, y, M, W, du, typ, JG, rptr, ridx, J, gsel):
             for r in range(rptr[j], rptr[j + 1]):
                 i = ridx[r]
                 J[i, j] = (f1[i] - f0[i]) * inv
+            for m in range(min(mt, 8)):   # an element outside the group leaves its outputs: 0
+                TA[m, 0, j] = (eout[tq[m, 0]] - tb[2 * m]) * inv
+                TA[m, 1, j] = (eout[tq[m, 1]] - tb[2 * m + 1]) * inv
     alive(own)
 
 
@@ -297,6 +307,121 @@ def sensors_of(y, W, ydot, chi, chf, out):
             out[c] = d[0] * q[0] + d[1] * q[1] + d[2] * q[2]
 
 
+# --- switching laws in the Newton matrix (docs/architecture.md) ---------------------------------
+# A tracked law (Packed.tangent) acts on the bodies only through its scalar force F(q, q'), so its
+# part of J is B (k dq/dy + c dq'/dy) with B = d ydot / dF and the slopes k = dF/dq, c = dF/dq'.
+# When a tooth contact closes, k jumps by orders of magnitude within a step: instead of renewing
+# the Jacobian and refactorising, each Newton solve takes the present slopes by a rank-m update
+# (Sherman-Morrison-Woodbury) of the factorised matrix. B comes from the Jacobian's column of the
+# law's own state s (J[:, s] = B (k dq/ds + c dq'/ds)); dq/dy and dq'/dy from the grouped
+# Jacobian's evaluations (JG.TA).
+
+@njit(cache=True)
+def tangent_pending(W, NW):
+    """The tracked laws' slopes at the state W was last evaluated at (the coming renewal's)."""
+    eout = W[2]
+    for m in range(NW.tg.shape[0]):
+        NW.tgK[m, 4] = eout[NW.tg[m, 3]]
+        NW.tgK[m, 5] = eout[NW.tg[m, 4]]
+
+
+@njit(cache=True)
+def tangent_renewed(J, NW, JG, gsel, full):
+    """After a renewal of all columns (``full``) or of the groups ``gsel``: a law whose state column
+    was renewed has the pending slopes in J, and B from that column when the law is stiff enough
+    there for the difference quotient to carry it (else the last B stays: geometry moves slowly)."""
+    for m in range(NW.tg.shape[0]):
+        s = NW.tg[m, 0]
+        renewed = full
+        if not full:
+            for g in gsel:
+                for q in range(JG.gptr[g], JG.gptr[g + 1]):
+                    if JG.gcols[q] == s:
+                        renewed = True
+        if not renewed:
+            continue
+        k = NW.tgK[m, 4]
+        c = NW.tgK[m, 5]
+        NW.tgK[m, 0] = k
+        NW.tgK[m, 1] = c
+        d = k * JG.TA[m, 0, s] + c * JG.TA[m, 1, s]
+        if k > 0.0 and k >= 1e-3 * NW.tgK[m, 2] and d != 0.0:
+            for i in range(J.shape[0]):
+                NW.tgB[m, i] = J[i, s] / d
+            NW.tgK[m, 2] = max(NW.tgK[m, 2], k)
+            NW.tgK[m, 3] = 1.0
+
+
+@njit(cache=True)
+def tangent_factored(nb, NW, JG):
+    """After a factorisation: u_m = G^-1 B_m and the products dq/dy . u_j, dq'/dy . u_j."""
+    mt = NW.tg.shape[0]
+    n = NW.tgU.shape[1]
+    for m in range(mt):
+        u = NW.tgU[m]
+        for i in range(n):
+            u[i] = NW.tgB[m, i]
+        for i in NW.lidx:
+            u[i] = 0.0
+        if NW.tgK[m, 3] > 0.0:
+            schur_solve(u, nb, NW)
+    for i in range(mt):
+        for j in range(mt):
+            s0 = 0.0
+            s1 = 0.0
+            for q in range(n):
+                s0 += JG.TA[i, 0, q] * NW.tgU[j, q]
+                s1 += JG.TA[i, 1, q] * NW.tgU[j, q]
+            NW.tgAU[i, j, 0] = s0
+            NW.tgAU[i, j, 1] = s1
+
+
+@njit(cache=True)
+def tangent_correct(x, W, NW, JG, beta):
+    """x = G^-1 r becomes the solve with the laws' present slopes (in W's outputs) in the matrix:
+    G' = G - beta B w^T, w = dk dq/dy + dc dq'/dy, dk and dc the slopes' changes since J. Left as
+    it is where the update would dominate the matrix (a pivot of the small system under 0.05)."""
+    mt = NW.tg.shape[0]
+    n = x.shape[0]
+    eout = W[2]
+    S = NW.tgS
+    moved = False
+    for i in range(mt):
+        dk = 0.0
+        dc = 0.0
+        if NW.tgK[i, 3] > 0.0:
+            dk = eout[NW.tg[i, 3]] - NW.tgK[i, 0]
+            dc = eout[NW.tg[i, 4]] - NW.tgK[i, 1]
+        if dk != 0.0 or dc != 0.0:
+            moved = True
+        ax = 0.0
+        avx = 0.0
+        for q in range(n):
+            ax += JG.TA[i, 0, q] * x[q]
+            avx += JG.TA[i, 1, q] * x[q]
+        S[i, mt] = dk * ax + dc * avx
+        for j in range(mt):
+            S[i, j] = (1.0 if i == j else 0.0) - beta * (dk * NW.tgAU[i, j, 0] + dc * NW.tgAU[i, j, 1])
+    if not moved:
+        return
+    for p in range(mt):               # near the identity: no pivoting
+        if abs(S[p, p]) < 0.05:
+            return
+        for i in range(p + 1, mt):
+            fct = S[i, p] / S[p, p]
+            for j in range(p, mt + 1):
+                S[i, j] -= fct * S[p, j]
+    for p in range(mt - 1, -1, -1):
+        v = S[p, mt]
+        for j in range(p + 1, mt):
+            v -= S[p, j] * S[j, mt + 1]
+        S[p, mt + 1] = v / S[p, p]
+    for j in range(mt):
+        z = beta * S[j, mt + 1]
+        for q in range(n):
+            x[q] += z * NW.tgU[j, q]
+
+
 @njit(cache=True, inline="always")
 def lagrange3(x, d1, d2):
     """Weights at x of the quadratic through the nodes 0, d1, d2 (the last three steps, times
@@ -368,7 +493,9 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
             for i in lidx:
                 loc[1 + i] = yn[i]
         f_eval(t, yn, M, W, du, f)
+        tangent_pending(W, NW)
         stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
+        tangent_renewed(J, NW, JG, NW.lidx[:0], True)
         record_quaternions(yn, nb, qJ)
         stats[ST_JACOBIANS] += 1
         hist[1] = 1.0
@@ -446,6 +573,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                         return t
                     beta_f = beta
                     stats[ST_FACTORISATIONS] += 1
+                    tangent_factored(nb, NW, JG)
                 err_prev = 0.0
                 conv = False
                 finite = True
@@ -463,6 +591,8 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                         r[i] = beta * f[i]
                     transport(r, y, nb, qJ, False)
                     schur_solve(r, nb, NW)
+                    if NW.tg.shape[0] > 0:
+                        tangent_correct(r, W, NW, JG, beta)
                     transport(r, y, nb, qJ, True)
                     err = 0.0
                     for i in range(n):
@@ -516,7 +646,9 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                     if it >= 4 and it < 6 and partial_ok(iw, y, nb, qJ, RB):
                         # slow near one body (a contact or friction switch): renew the columns
                         # around it now, cheaply, rather than the whole Jacobian later
+                        tangent_pending(W, NW)    # W: the last iterate's evaluation
                         stats[ST_RHS] += jacobian_part(t + hs, y, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
+                        tangent_renewed(J, NW, JG, RG[1][RG[0][iw]:RG[0][iw + 1]], False)
                         stats[ST_PARTIAL] += 1
                         beta_f = -1.0
                     if it >= 6:
@@ -529,14 +661,21 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                 if not fresh and not part_tried and finite and partial_ok(iw, ypred, nb, qJ, RB):
                     # first the columns around the worst state, at the predictor (the new contact
                     # or stick state, where the old Jacobian's state is what failed)
+                    if NW.tg.shape[0] > 0:     # the laws' slopes at the predictor
+                        f_eval(t + hs, ypred, M, W, du, f)
+                        stats[ST_RHS] += 1
+                        tangent_pending(W, NW)
                     stats[ST_RHS] += jacobian_part(t + hs, ypred, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
+                    tangent_renewed(J, NW, JG, RG[1][RG[0][iw]:RG[0][iw + 1]], False)
                     stats[ST_PARTIAL] += 1
                     part_tried = True
                     beta_f = -1.0
                     continue
                 if not fresh:
                     f_eval(t, yn, M, W, du, f)
+                    tangent_pending(W, NW)
                     stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
+                    tangent_renewed(J, NW, JG, NW.lidx[:0], True)
                     record_quaternions(yn, nb, qJ)
                     stats[ST_JACOBIANS] += 1
                     jac_age = 0
@@ -596,7 +735,9 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                     n_good = 0
             if jac_age >= jac_age_max:
                 f_eval(t, yn, M, W, du, f)
+                tangent_pending(W, NW)
                 stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
+                tangent_renewed(J, NW, JG, NW.lidx[:0], True)
                 record_quaternions(yn, nb, qJ)
                 stats[ST_JACOBIANS] += 1
                 jac_age = 0

@@ -49,6 +49,9 @@ class SolverOptions:
     error_scale: float = 100.0
     error_rtol: float = 1e-4
     step_max: float = 0.0
+    # the Newton matrix follows the slopes of switching scalar laws (a tooth contact) between
+    # Jacobians by a low-rank update instead of renewing and refactorising (docs/architecture.md)
+    switch_tangents: bool = True
     # fixed steps: good steps at a reduced size before it doubles back towards ``step``
     regrow_after: int = 1
     chunk: float = 0.25          # simulated seconds per compiled call (progress updates between)
@@ -117,7 +120,8 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
     output_rate = s.output_rate if output_rate is None else float(output_rate)
     method = s.method if method is None else method
     opt = options or SolverOptions(local=s.local_integration, predictor=s.predictor, step_control=s.step_control,
-                                   error_scale=s.error_scale, error_rtol=s.error_rtol, step_max=s.step_max)
+                                   error_scale=s.error_scale, error_rtol=s.error_rtol, step_max=s.step_max,
+                                   switch_tangents=s.switch_tangents)
     ts, h = output_times(t0, t_end, step, output_rate)
     n_values = len(ts) * (len(cm.channel_names) + (cm.n if store_states else 0))
     if n_values > MAX_OUTPUT_VALUES:
@@ -193,7 +197,7 @@ def _progress_bar(enabled: bool | None):
                     TimeRemainingColumn(), transient=True)
 
 
-def newton_workspace(cm: CompiledModel, local: bool = False) -> NewtonWorkspace:
+def newton_workspace(cm: CompiledModel, local: bool = False, tangents: bool = True) -> NewtonWorkspace:
     """Arrays for the structured Newton solve (``schur_factor`` in judder/solve/newton.py): the
     internal-state blocks (``cm.state_blocks``: one element's states, or the states of elements that
     read each other's, eliminated together) with the pose/velocity columns of every body they
@@ -237,7 +241,17 @@ def newton_workspace(cm: CompiledModel, local: bool = False) -> NewtonWorkspace:
         lidx=np.ascontiguousarray(lidx, dtype=np.int64), LUd=np.zeros((max(nb, 1), 6, 6)),
         LUl=np.zeros((max(len(lati), 1), 6, 6)), LUu=np.zeros((max(len(lati), 1), 6, 6)),
         **massless_workspace(cm.M.bodies, nb, cm.n), wa=np.zeros(max(7 * nb, 1)), wrt=np.zeros(max(nV, 1)),
-        wbz=np.zeros(mmax), step=np.zeros((6, cm.n)), pose_sparse=np.zeros(1, dtype=np.int64))
+        wbz=np.zeros(mmax), step=np.zeros((6, cm.n)), pose_sparse=np.zeros(1, dtype=np.int64),
+        **_tangent_workspace(cm, tangents))
+
+
+def _tangent_workspace(cm, on: bool) -> dict:
+    """The tracked scalar laws' arrays (``CompiledModel.tangents``; none when ``on`` is False)."""
+    tg = getattr(cm, "tangents", np.zeros((0, 5), dtype=np.int64))
+    tg = np.ascontiguousarray(tg if on else tg[:0], dtype=np.int64)
+    m = len(tg)
+    return dict(tg=tg, tgB=np.zeros((m, cm.n)), tgU=np.zeros((m, cm.n)), tgK=np.zeros((m, 6)),
+                tgAU=np.zeros((m, m, 2)), tgS=np.zeros((m, m + 2)))
 
 
 def jacobian_columns(cm: CompiledModel, lidx: np.ndarray) -> tuple:
@@ -364,7 +378,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     yold = np.zeros((5, max(n, len(cm.channel_names))))
     J = np.zeros((n, n))        # zeros outside the sparsity pattern: the Jacobian writes only that
-    NW = newton_workspace(cm, local=opt.local)
+    NW = newton_workspace(cm, local=opt.local, tangents=opt.switch_tangents)
     cptr, cidx, JG = jacobian_columns(cm, NW.lidx)
     stats = np.zeros(N_STATS, dtype=np.int64)
     if opt.step_control not in ("fixed", "error"):

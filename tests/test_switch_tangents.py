@@ -1,0 +1,100 @@
+"""Switching laws in the Newton matrix (kernels.tangent_*): the rack-and-pinion mesh's slopes, the
+rank-one update of the factorised matrix, and a run with and without it."""
+
+import numpy as np
+import pytest
+from steer_models import RP, outputs
+
+from judder.mbs.compile import compile_model
+from judder.model.schema import Model
+from judder.solve.simulate import SolverOptions, _run_fixed, newton_workspace, output_times
+
+H = 0.125e-3            # half the default backlash
+
+
+def _model(jacobian="grouped", rack_v=0.0):
+    """steer_models.rack_pinion with the grouped Jacobian (the tracked laws' dq/dy come from it)."""
+    from steer_models import rack_pinion
+    cm = rack_pinion(rack_v=rack_v)
+    return compile_model(cm.model, jacobian=jacobian)
+
+
+def _state(cm, x=0.0, v=0.0, theta=0.0, w=0.0):
+    y = cm.y0.copy()
+    y[cm.state_index("rp.theta")] = theta
+    y[cm.state_index("rack.r_x")] = x
+    y[cm.state_index("rack.v_x")] = v
+    y[cm.state_index("pinion.w_z")] = w
+    return y
+
+
+@pytest.mark.parametrize("q, qd", [(1.5 * H, 0.0), (2.0 * H, 0.01), (-1.7 * H, -0.02), (1.2 * H, -0.002)])
+def test_the_mesh_reports_the_slopes_of_its_force_law(q, qd):
+    cm = _model()
+    y = _state(cm, x=-q, v=-qd)
+    o = outputs(cm, "rp", 0.0, y)
+    eps = 1e-9
+    fq = (outputs(cm, "rp", 0.0, _state(cm, x=-q - eps, v=-qd))["force"]
+          - outputs(cm, "rp", 0.0, _state(cm, x=-q + eps, v=-qd))["force"]) / (2 * eps)
+    fv = (outputs(cm, "rp", 0.0, _state(cm, x=-q, v=-qd - 1e-6))["force"]
+          - outputs(cm, "rp", 0.0, _state(cm, x=-q, v=-qd + 1e-6))["force"]) / 2e-6
+    assert o["dx_rate"] == pytest.approx(qd, abs=1e-12)
+    assert o["mesh_stiffness"] == pytest.approx(fq, rel=1e-5)
+    assert o["mesh_damping"] == pytest.approx(fv, rel=1e-5)
+    assert o["mesh_stiffness"] > 0
+
+
+def _newton_setup(cm, y0, beta):
+    code = cm.code
+    W = cm.work()
+    du = np.zeros(0)
+    f0 = np.empty(cm.n)
+    NW = newton_workspace(cm)
+    J = np.zeros((cm.n, cm.n))
+    code.f_eval(0.0, y0, cm.M, W, du, f0)
+    code.tangent_pending(W, NW)
+    code.jacobian(0.0, y0, cm.M, W, du, f0, cm.typ, cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, J)
+    code.tangent_renewed(J, NW, cm.JG, np.zeros(0, dtype=np.int64), True)
+    code.schur_factor(J, beta, cm.nb, NW)
+    code.tangent_factored(cm.nb, NW, cm.JG)
+    return W, NW
+
+
+@pytest.mark.parametrize("q1", [2.5 * H, 1.1 * H, 0.5 * H])    # deeper, barely in contact, in the gap
+def test_the_rank_one_update_gives_the_solve_with_the_present_slopes(q1):
+    cm = _model()
+    beta = 2 * 5e-4 / 3
+    y0 = _state(cm, x=-1.4 * H)                       # in contact: the Jacobian's slopes
+    W, NW = _newton_setup(cm, y0, beta)
+    assert NW.tgK[0, 3] == 1.0 and NW.tgK[0, 0] > 0   # B taken
+    y1 = _state(cm, x=-q1, v=-0.003)
+    J1 = cm.jacobian(0.0, y1)
+    rng = np.random.default_rng(3)
+    r = rng.standard_normal(cm.n) * cm.sc * 1e3
+    exact = np.linalg.solve(np.eye(cm.n) - beta * J1, r)
+    plain = r.copy()
+    cm.code.schur_solve(plain, cm.nb, NW)
+    corrected = plain.copy()
+    cm.code.f_eval(0.0, y1, cm.M, W, np.zeros(0), np.empty(cm.n))   # the outputs at y1 in W
+    cm.code.tangent_correct(corrected, W, NW, cm.JG, beta)
+    err_plain = np.linalg.norm((plain - exact) / cm.sc)
+    err_corr = np.linalg.norm((corrected - exact) / cm.sc)
+    assert err_plain > 1e-2 * np.linalg.norm(exact / cm.sc)           # the slope change matters
+    assert err_corr < 1e-3 * err_plain
+
+
+def test_a_rattling_mesh_moves_the_same_with_fewer_renewals():
+    cm = _model(rack_v=0.05)
+    ts, h = output_times(0.0, 0.08, 2e-4, 5000.0)
+    res = {}
+    for on in (False, True):
+        out, Y, st = _run_fixed(cm, ts, h, 2, cm.y0, SolverOptions(switch_tangents=on), True, False)
+        res[on] = (Y, st)
+    (Y0, s0), (Y1, s1) = res[False], res[True]
+    ix = cm.state_index("rack.r_x")
+    amp = np.ptp(Y0[:, ix])
+    assert amp > 2 * H                                     # it crosses the gap
+    assert np.max(np.abs(Y1[:, ix] - Y0[:, ix])) < 1e-3 * amp
+    renew = {on: s["jacobians"] + s["partial_jacobians"] for on, (_, s) in res.items()}
+    assert renew[True] < renew[False]
+    assert s1["newton_failures"] <= s0["newton_failures"]
