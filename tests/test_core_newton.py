@@ -23,7 +23,8 @@ class _CM:
         self.pattern = J != 0.0
         self.M = ModelArrays(nb, bp, *([None] * 8))
         self.n = J.shape[0]
-        self.JG = JacobianGroups(None, None, None, np.zeros(1, dtype=np.int64), None, None, None, None, None)  # no groups
+        # no groups
+        self.JG = JacobianGroups(None, None, None, np.zeros(1, dtype=np.int64), None, None, None, None, None)
         self.state_blocks = [StateBlock(e.states, tuple(e.bodies)) for e in elements]
         self.local_states = self.always_local_states = np.zeros(0, dtype=np.int64)
 

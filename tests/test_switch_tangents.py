@@ -3,10 +3,9 @@ rank-one update of the factorised matrix, and a run with and without it."""
 
 import numpy as np
 import pytest
-from steer_models import RP, outputs
+from steer_models import outputs
 
 from judder.mbs.compile import compile_model
-from judder.model.schema import Model
 from judder.solve.simulate import SolverOptions, _run_fixed, newton_workspace, output_times
 
 H = 0.125e-3            # half the default backlash
