@@ -53,7 +53,7 @@ def _newton_setup(cm, y0, beta):
     code.f_eval(0.0, y0, cm.M, W, du, f0)
     code.tangent_pending(W, NW)
     code.jacobian(0.0, y0, cm.M, W, du, f0, cm.typ, cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, J)
-    code.tangent_renewed(J, NW, cm.JG, np.zeros(0, dtype=np.int64), True)
+    code.tangent_renewed(0.0, y0, cm.M, W, du, f0, J, NW, cm.JG, np.zeros(0, dtype=np.int64), True)
     code.schur_factor(J, beta, cm.nb, NW)
     code.tangent_factored(cm.nb, NW, cm.JG)
     return W, NW

@@ -95,11 +95,12 @@ class Packed:
     # compiler (as a state index) into the family ip column read_slots[k]
     reads: list[str] = field(default_factory=list)
     read_slots: list[int] = field(default_factory=list)
-    # a scalar force law F(q, q') whose slopes jump (a tooth contact closing): (own state s, outputs
-    # q, q', dF/dq, dF/dq') as local indices. The force acts on the bodies only through F, q moves
-    # with s and nothing else reads s: the integrator then tracks the law's slopes in the Newton
-    # matrix between Jacobians (docs/architecture.md, "Switching laws in the Newton matrix")
-    tangent: tuple[int, int, int, int, int] | None = None
+    # a scalar force law F(q, q') whose slopes jump (a tooth contact closing, a friction breaking
+    # away): (own state s, outputs q, q', dF/dq, dF/dq' as local indices, the fp column of a force
+    # added to F, 0 in the model). The element acts on the bodies only through F: the integrator
+    # then tracks the law's slopes in the Newton matrix between Jacobians (docs/architecture.md,
+    # "Switching laws in the Newton matrix")
+    tangent: tuple[int, int, int, int, int, int] | None = None
     # False: i and j are not two ends of a connector (an element that only owns states or acts
     # through its extra bodies, such as a hydraulic chamber): i == j is then allowed
     connects: bool = True

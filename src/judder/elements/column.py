@@ -18,6 +18,7 @@ the wheel.
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -65,10 +66,12 @@ class ColumnBearingSpec(Strict):
 def pack(spec: ColumnBearingSpec, ctx) -> Packed:
     lo, hi = spec.stop_angles if spec.stop_angles is not None else (-_OFF, _OFF)
     fp = frame_fp(spec, ctx) + [spec.friction_torque, spec.velocity_scale, spec.viscous, lo, hi,
-                                *spec.stop_coefficients, spec.stop_damping, spec.stop_fade]
+                                *spec.stop_coefficients, spec.stop_damping, spec.stop_fade,
+                                0.0]   # a torque added to the law's (the integrator's unit-torque evaluation)
     return Packed(ip=[], fp=fp, n_states=1, state_names=["angle"], y0=[0.0], state_scales=[1e-7],  # 0.1 m lever
-                  outputs=["angle", "rate", "friction_torque", "stop_torque", "torque"],
-                  output_units=["rad", "rad/s", "N*m", "N*m", "N*m"])
+                  outputs=["angle", "rate", "friction_torque", "stop_torque", "torque", "stiffness", "damping"],
+                  output_units=["rad", "rad/s", "N*m", "N*m", "N*m", "N*m/rad", "N*m*s/rad"],
+                  tangent=(0, 0, 1, 5, 6, 34))   # the torque's slopes, tracked by the integrator
 
 
 @njit(inline="always")
@@ -81,6 +84,20 @@ def stop_torque(phi, w, lo, hi, c1, c2, c3, cd, fade):
         p = lo - phi
         return poly_stop(p, c1, c2, c3) - cd * w * min(p / fade, 1.0)
     return 0.0
+
+
+@njit(inline="always")
+def stop_slopes(phi, w, lo, hi, c1, c2, c3, cd, fade):
+    """d stop_torque / d phi and d stop_torque / d w."""
+    if phi > hi:
+        p = phi - hi
+        r = 1.0 / fade if p < fade else 0.0
+        return -(c1 + p * (2.0 * c2 + 3.0 * c3 * p) + cd * w * r), -cd * min(p / fade, 1.0)
+    if phi < lo:
+        p = lo - phi
+        r = 1.0 / fade if p < fade else 0.0
+        return -(c1 + p * (2.0 * c2 + 3.0 * c3 * p)) + cd * w * r, -cd * min(p / fade, 1.0)
+    return 0.0, 0.0
 
 
 @njit(cache=False)
@@ -96,15 +113,22 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         phi = y[k]
         tf = smooth_coulomb(w, f[24], f[25]) + f[26] * w
         ts = stop_torque(phi, w, f[27], f[28], f[29], f[30], f[31], f[32], f[33])
-        T = ts - tf                       # on j about the axis
+        T = ts - tf + f[34]               # on j about the axis
         axial_torque(F, bi, bj, T, a)
+        ks, cs = stop_slopes(phi, w, f[27], f[28], f[29], f[30], f[31], f[32], f[33])
+        ct = f[26]
+        if f[24] != 0.0:
+            th = math.tanh(w / f[25])
+            ct += f[24] / f[25] * (1.0 - th * th)
         o = ip[e, IP_OUT]
         eout[o] = phi
         eout[o + 1] = w
         eout[o + 2] = tf
         eout[o + 3] = ts
         eout[o + 4] = T
+        eout[o + 5] = ks
+        eout[o + 6] = cs - ct
 
 
 FAMILY = Family(name="column_bearing", tags=("column_bearing",), schema=ColumnBearingSpec, kernel=kernel,
-                pack=pack, n_ip=0, n_fp=34, doc=__doc__)
+                pack=pack, n_ip=0, n_fp=35, doc=__doc__)

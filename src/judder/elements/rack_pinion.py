@@ -150,6 +150,7 @@ def pack(spec: RackPinionSpec, ctx) -> Packed:
     ff = spec.rack_friction()
     law = spec.yoke_law() if yoke else dict.fromkeys(("k", "kp", "q_s", "q_e", "eps", "tan"), 0.0)
     fp += [law["k"], law["kp"], law["q_s"], law["q_e"], law["eps"], law["tan"], ff, spec.friction_velocity]
+    fp += [0.0]                # a force added to the tooth force (the integrator's unit-force evaluation)
     # dx_rate and the law's slopes dF/d(dx), dF/d(dx_rate): the integrator tracks them in its Newton
     # matrix between Jacobians (Packed.tangent; a closing tooth contact's stiffness jumps)
     outputs = ["theta", "x_rack", "dx", "penetration", "force", "pinion_torque", "dx_rate", "mesh_stiffness",
@@ -160,7 +161,7 @@ def pack(spec: RackPinionSpec, ctx) -> Packed:
         outputs, units = outputs + ["yoke_lift", "friction"], units + ["m", "N"]
     return Packed(ip=[int(yoke) + 2 * int(extended)], fp=fp, n_states=1, state_names=["theta"], y0=[0.0],
                   state_scales=[1e-8 / spec.pinion_radius], outputs=outputs, output_units=units,
-                  nonsmooth=not yoke, tangent=(0, 2, 6, 7, 8))
+                  nonsmooth=not yoke, tangent=(0, 2, 6, 7, 8, 38))
 
 
 @njit(inline="always")
@@ -231,6 +232,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
                     cq = C * r ** (n + 1.0)
             else:
                 pen = 0.0
+        Fq += f[38]
         Ft = Fq
         fr = 0.0
         if f[36] > 0.0:          # rack friction against the pinion centre (the housing)
@@ -260,4 +262,4 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
 
 
 FAMILY = Family(name="rack_pinion", tags=("rack_pinion",), schema=RackPinionSpec, kernel=kernel, pack=pack,
-                n_ip=1, n_fp=38, doc=__doc__)
+                n_ip=1, n_fp=39, doc=__doc__)

@@ -93,8 +93,9 @@ class CompiledModel:
     local_states: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     # those of them solved locally even without ``local_integration`` (``Family.always_local``)
     always_local_states: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    # (m, 5) per tracked scalar law (Packed.tangent): state s, outputs q, q', dF/dq, dF/dq'
-    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 5), dtype=np.int64))
+    # (m, 7) per tracked scalar law (Packed.tangent): state s, outputs q, q', dF/dq, dF/dq', element
+    # row, the fp column of its force offset
+    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 7), dtype=np.int64))
 
     # -- compiled functions -------------------------------------------------------------------
     @property
@@ -335,9 +336,11 @@ def compile_model(model: Model, file: str | None = None, jacobian: str = "auto")
     pat = sparsity(nb, n, infos)
     cptr, cidx, rptr, ridx = _colour(pat)
 
-    # the tracked scalar laws (Packed.tangent): global state s and output indices q, q', dF/dq, dF/dq'
-    tangents = np.asarray([[start[k] + p[2].tangent[0]] + [p[5] + o for o in p[2].tangent[1:]]
-                           for k, p in enumerate(packed) if p[2].tangent is not None], dtype=np.int64).reshape(-1, 5)
+    # the tracked scalar laws (Packed.tangent): global state s, output indices of q, q', dF/dq, dF/dq',
+    # the element's row and the fp column of its force offset
+    tangents = np.asarray([[start[k] + p[2].tangent[0]] + [p[5] + o for o in p[2].tangent[1:5]]
+                           + [k, p[2].tangent[5]]
+                           for k, p in enumerate(packed) if p[2].tangent is not None], dtype=np.int64).reshape(-1, 7)
     JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1, jacobian, tangents)
     names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
     sc = np.concatenate([_body_sc(bp[:nb]), sc_z])
@@ -484,7 +487,7 @@ def _jacobian_groups(nb, n, ip, fp, rng, infos, ncolours, mode="auto", tangents=
 
     Worth it when the coloured Jacobian needs many colours (a chassis meeting every element); for a
     small or chain-like model the coloured one is cheaper and is used (no groups)."""
-    tangents = np.zeros((0, 5), dtype=np.int64) if tangents is None else tangents
+    tangents = np.zeros((0, 7), dtype=np.int64) if tangents is None else tangents
     nfam = rng.shape[0]
     fam_of = np.zeros(len(ip), dtype=np.int64)
     for f in range(nfam):

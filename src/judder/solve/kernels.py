@@ -312,9 +312,8 @@ def sensors_of(y, W, ydot, chi, chf, out):
 # part of J is B (k dq/dy + c dq'/dy) with B = d ydot / dF and the slopes k = dF/dq, c = dF/dq'.
 # When a tooth contact closes, k jumps by orders of magnitude within a step: instead of renewing
 # the Jacobian and refactorising, each Newton solve takes the present slopes by a rank-m update
-# (Sherman-Morrison-Woodbury) of the factorised matrix. B comes from the Jacobian's column of the
-# law's own state s (J[:, s] = B (k dq/ds + c dq'/ds)); dq/dy and dq'/dy from the grouped
-# Jacobian's evaluations (JG.TA).
+# (Sherman-Morrison-Woodbury) of the factorised matrix. B comes from one evaluation with a unit
+# force added to the law's; dq/dy and dq'/dy from the grouped Jacobian's evaluations (JG.TA).
 
 @njit(cache=True)
 def tangent_pending(W, NW):
@@ -326,10 +325,12 @@ def tangent_pending(W, NW):
 
 
 @njit(cache=True)
-def tangent_renewed(J, NW, JG, gsel, full):
-    """After a renewal of all columns (``full``) or of the groups ``gsel``: a law whose state column
-    was renewed has the pending slopes in J, and B from that column when the law is stiff enough
-    there for the difference quotient to carry it (else the last B stays: geometry moves slowly)."""
+def tangent_renewed(t, y, M, W, du, f0, J, NW, JG, gsel, full):
+    """After a renewal of all columns (``full``, at (t, y) with rates ``f0``) or of the groups
+    ``gsel``: a law whose state column was renewed has the pending slopes in J. A full renewal also
+    takes B = d ydot / dF: one evaluation with a unit force added to the law's (its offset
+    parameter), exact since the rates are linear in the forces."""
+    n = y.shape[0]
     for m in range(NW.tg.shape[0]):
         s = NW.tg[m, 0]
         renewed = full
@@ -340,15 +341,22 @@ def tangent_renewed(J, NW, JG, gsel, full):
                         renewed = True
         if not renewed:
             continue
-        k = NW.tgK[m, 4]
-        c = NW.tgK[m, 5]
-        NW.tgK[m, 0] = k
-        NW.tgK[m, 1] = c
-        d = k * JG.TA[m, 0, s] + c * JG.TA[m, 1, s]
-        if k > 0.0 and k >= 1e-3 * NW.tgK[m, 2] and d != 0.0:
-            for i in range(J.shape[0]):
-                NW.tgB[m, i] = J[i, s] / d
-            NW.tgK[m, 2] = max(NW.tgK[m, 2], k)
+        cnt = 0                        # where dq/dy or dq'/dy is not zero (the law's bodies, s)
+        for q in range(n):
+            if JG.TA[m, 0, q] != 0.0 or JG.TA[m, 1, q] != 0.0:
+                cnt += 1
+                NW.tgI[m, cnt] = q
+        NW.tgI[m, 0] = cnt
+        NW.tgK[m, 0] = NW.tgK[m, 4]
+        NW.tgK[m, 1] = NW.tgK[m, 5]
+        if full and cnt > 0:
+            row, col = NW.tg[m, 5], NW.tg[m, 6]
+            B = NW.tgB[m]
+            M.fp[row, col] = 1.0
+            f_eval(t, y, M, W, du, B)
+            M.fp[row, col] = 0.0
+            for i in range(n):
+                B[i] -= f0[i]
             NW.tgK[m, 3] = 1.0
 
 
@@ -369,7 +377,8 @@ def tangent_factored(nb, NW, JG):
         for j in range(mt):
             s0 = 0.0
             s1 = 0.0
-            for q in range(n):
+            for p in range(1, NW.tgI[i, 0] + 1):
+                q = NW.tgI[i, p]
                 s0 += JG.TA[i, 0, q] * NW.tgU[j, q]
                 s1 += JG.TA[i, 1, q] * NW.tgU[j, q]
             NW.tgAU[i, j, 0] = s0
@@ -396,7 +405,8 @@ def tangent_correct(x, W, NW, JG, beta):
             moved = True
         ax = 0.0
         avx = 0.0
-        for q in range(n):
+        for p in range(1, NW.tgI[i, 0] + 1):
+            q = NW.tgI[i, p]
             ax += JG.TA[i, 0, q] * x[q]
             avx += JG.TA[i, 1, q] * x[q]
         S[i, mt] = dk * ax + dc * avx
@@ -495,7 +505,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
         f_eval(t, yn, M, W, du, f)
         tangent_pending(W, NW)
         stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
-        tangent_renewed(J, NW, JG, NW.lidx[:0], True)
+        tangent_renewed(t, yn, M, W, du, f, J, NW, JG, NW.lidx[:0], True)
         record_quaternions(yn, nb, qJ)
         stats[ST_JACOBIANS] += 1
         hist[1] = 1.0
@@ -648,7 +658,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                         # around it now, cheaply, rather than the whole Jacobian later
                         tangent_pending(W, NW)    # W: the last iterate's evaluation
                         stats[ST_RHS] += jacobian_part(t + hs, y, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
-                        tangent_renewed(J, NW, JG, RG[1][RG[0][iw]:RG[0][iw + 1]], False)
+                        tangent_renewed(t + hs, y, M, W, du, f, J, NW, JG, RG[1][RG[0][iw]:RG[0][iw + 1]], False)
                         stats[ST_PARTIAL] += 1
                         beta_f = -1.0
                     if it >= 6:
@@ -666,7 +676,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                         stats[ST_RHS] += 1
                         tangent_pending(W, NW)
                     stats[ST_RHS] += jacobian_part(t + hs, ypred, M, W, du, typ, rptr, ridx, JG, J, RG, iw)
-                    tangent_renewed(J, NW, JG, RG[1][RG[0][iw]:RG[0][iw + 1]], False)
+                    tangent_renewed(t + hs, y, M, W, du, f, J, NW, JG, RG[1][RG[0][iw]:RG[0][iw + 1]], False)
                     stats[ST_PARTIAL] += 1
                     part_tried = True
                     beta_f = -1.0
@@ -675,7 +685,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                     f_eval(t, yn, M, W, du, f)
                     tangent_pending(W, NW)
                     stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
-                    tangent_renewed(J, NW, JG, NW.lidx[:0], True)
+                    tangent_renewed(t, yn, M, W, du, f, J, NW, JG, NW.lidx[:0], True)
                     record_quaternions(yn, nb, qJ)
                     stats[ST_JACOBIANS] += 1
                     jac_age = 0
@@ -737,7 +747,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                 f_eval(t, yn, M, W, du, f)
                 tangent_pending(W, NW)
                 stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
-                tangent_renewed(J, NW, JG, NW.lidx[:0], True)
+                tangent_renewed(t, yn, M, W, du, f, J, NW, JG, NW.lidx[:0], True)
                 record_quaternions(yn, nb, qJ)
                 stats[ST_JACOBIANS] += 1
                 jac_age = 0

@@ -56,12 +56,13 @@ class NewtonWorkspace(NamedTuple):
     pose_sparse: np.ndarray  # [0] = 1 when every body's Ppi and T have the pose-rate structure
     # tracked scalar laws (CompiledModel.tangents; none when off): the Newton matrix follows their
     # slopes between Jacobians by a rank-m update (kernels.tangent_*; docs/architecture.md)
-    tg: np.ndarray        # (m, 5) state s, outputs q, q', dF/dq, dF/dq'
-    tgB: np.ndarray       # (m, n) d ydot / dF at the Jacobian
+    tg: np.ndarray        # (m, 7) state s, outputs q, q', dF/dq, dF/dq', the element's row, its force offset
+    tgB: np.ndarray       # (m, n) d ydot / dF at the last full Jacobian
     tgU: np.ndarray       # (m, n) G^-1 B after each factorisation
-    tgK: np.ndarray       # (m, 6) slopes in J (k, c), largest k that gave B, B valid, pending (k, c)
+    tgK: np.ndarray       # (m, 6) slopes in J (k, c), -, B valid, pending (k, c)
     tgAU: np.ndarray      # (m, m, 2) dq/dy . u_j and dq'/dy . u_j
     tgS: np.ndarray       # (m, m + 2) the small system of the update and its right-hand side
+    tgI: np.ndarray       # (m, n + 1) count and indices of the states dq/dy, dq'/dy reach
 
 # --- BEGIN KERNELS ---
 

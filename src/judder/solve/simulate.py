@@ -247,11 +247,11 @@ def newton_workspace(cm: CompiledModel, local: bool = False, tangents: bool = Tr
 
 def _tangent_workspace(cm, on: bool) -> dict:
     """The tracked scalar laws' arrays (``CompiledModel.tangents``; none when ``on`` is False)."""
-    tg = getattr(cm, "tangents", np.zeros((0, 5), dtype=np.int64))
+    tg = getattr(cm, "tangents", np.zeros((0, 7), dtype=np.int64))
     tg = np.ascontiguousarray(tg if on else tg[:0], dtype=np.int64)
     m = len(tg)
     return dict(tg=tg, tgB=np.zeros((m, cm.n)), tgU=np.zeros((m, cm.n)), tgK=np.zeros((m, 6)),
-                tgAU=np.zeros((m, m, 2)), tgS=np.zeros((m, m + 2)))
+                tgAU=np.zeros((m, m, 2)), tgS=np.zeros((m, m + 2)), tgI=np.zeros((m, cm.n + 1), dtype=np.int64))
 
 
 def jacobian_columns(cm: CompiledModel, lidx: np.ndarray) -> tuple:
