@@ -6,6 +6,7 @@ import pytest
 from steer_models import outputs
 
 from judder.mbs.compile import compile_model
+from judder.model.schema import Model
 from judder.solve.simulate import SolverOptions, _run_fixed, newton_workspace, output_times
 
 H = 0.125e-3            # half the default backlash
@@ -97,3 +98,31 @@ def test_a_rattling_mesh_moves_the_same_with_fewer_renewals():
     renew = {on: s["jacobians"] + s["partial_jacobians"] for on, (_, s) in res.items()}
     assert renew[True] < renew[False]
     assert s1["newton_failures"] <= s0["newton_failures"]
+
+
+def _column(phi, w):
+    cm = compile_model(Model.model_validate({
+        "gravity": [0, 0, 0],
+        "bodies": {"wheel": {"mass": 1.5, "inertia": [0.02, 0.02, 0.04], "com": [0, 0, 0]}},
+        "elements": {
+            "shaft": {"type": "joint", "kind": "revolute", "i": "ground", "j": "wheel", "position": [0, 0, 0]},
+            "cb": {"type": "column_bearing", "i": "ground", "j": "wheel", "position": [0, 0, 0],
+                   "friction_torque": 0.3, "viscous": 0.01, "stop_angles": [-0.1, 0.1]}}}))
+    y = cm.y0.copy()
+    y[cm.state_index("cb.angle")] = phi
+    y[cm.state_index("wheel.w_z")] = w
+    return cm, y
+
+
+@pytest.mark.parametrize("phi, w", [(0.0, 0.004), (0.0, -0.03), (0.1002, 0.2), (-0.13, -0.05), (0.05, 0.0)])
+def test_the_column_bearing_reports_the_slopes_of_its_torque(phi, w):
+    def torque(p, v):
+        cm, y = _column(p, v)
+        return outputs(cm, "cb", 0.0, y)
+    o = torque(phi, w)
+    dp, dw = 1e-7, 1e-7
+    assert o["stiffness"] == pytest.approx((torque(phi + dp, w)["torque"] - torque(phi - dp, w)["torque"]) / (2 * dp),
+                                           rel=1e-5, abs=1e-6)
+    assert o["damping"] == pytest.approx((torque(phi, w + dw)["torque"] - torque(phi, w - dw)["torque"]) / (2 * dw),
+                                         rel=1e-5, abs=1e-6)
+    assert o["damping"] < 0               # friction and stop damping oppose the rate
