@@ -495,6 +495,15 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     y, f, r, a, ypred, ydot = NW.step[0], NW.step[1], NW.step[2], NW.step[3], NW.step[4], NW.step[5]
     t = t0
     jac_age = int(hist[4])      # kept across calls: a controller splits the run into short calls
+    # Newton iterations a step: their mean over the 32 steps after the last full Jacobian, and a
+    # running mean since; a drift by fopt[4] iterations renews the Jacobian (stale columns of slow
+    # nonlinearities, a brush tyre's or a valve's, cost iterations without ever making Newton slow
+    # enough to renew them)
+    drift_tol = fopt[4] if fopt.shape[0] > 4 else 0.0
+    drift = hist.shape[0] > 11 and drift_tol > 0.0
+    it_base = hist[9] if drift else 0.0
+    it_mean = hist[10] if drift else 0.0
+    n_since = int(hist[11]) if drift else 0
     lidx = NW.lidx              # states their elements solve over the step (local integration)
     loc = W[3]
     if hist[1] == 0.0:
@@ -506,6 +515,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
         tangent_pending(W, NW)
         stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
         tangent_renewed(t, yn, M, W, du, f, J, NW, JG, NW.lidx[:0], True)
+        n_since = 0
         record_quaternions(yn, nb, qJ)
         stats[ST_JACOBIANS] += 1
         hist[1] = 1.0
@@ -686,6 +696,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                     tangent_pending(W, NW)
                     stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                     tangent_renewed(t, yn, M, W, du, f, J, NW, JG, NW.lidx[:0], True)
+                    n_since = 0
                     record_quaternions(yn, nb, qJ)
                     stats[ST_JACOBIANS] += 1
                     jac_age = 0
@@ -729,6 +740,17 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
             t = t + hs
             stats[ST_STEPS] += 1
             jac_age += 1
+            if drift:
+                n_since += 1
+                if n_since <= 32:
+                    it_base += (it + 1 - it_base) / n_since
+                    it_mean = it_base
+                else:
+                    it_mean += (it + 1 - it_mean) / 32.0
+                    # (above 3 a step too: two is a fresh matrix's, and a model that does not
+                    # drift should not pay renewals that change nothing)
+                    if n_since > 64 and it_mean > it_base + drift_tol and it_mean > 3.0:
+                        jac_age = jac_age_max
             if adaptive:
                 if abs(t - t_last) < 1e-9 * h:
                     t = t_last
@@ -748,6 +770,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                 tangent_pending(W, NW)
                 stats[ST_RHS] += 1 + jacobian(t, yn, M, W, du, f, typ, cptr, cidx, rptr, ridx, JG, J)
                 tangent_renewed(t, yn, M, W, du, f, J, NW, JG, NW.lidx[:0], True)
+                n_since = 0
                 record_quaternions(yn, nb, qJ)
                 stats[ST_JACOBIANS] += 1
                 jac_age = 0
@@ -784,6 +807,10 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     hist[2] = beta_f
     hist[3] = hcur
     hist[4] = jac_age
+    if drift:
+        hist[9] = it_base
+        hist[10] = it_mean
+        hist[11] = n_since
     return t
 
 

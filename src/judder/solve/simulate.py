@@ -52,6 +52,9 @@ class SolverOptions:
     # the Newton matrix follows the slopes of switching scalar laws (a tooth contact) between
     # Jacobians by a low-rank update instead of renewing and refactorising (docs/architecture.md)
     switch_tangents: bool = True
+    # a full Jacobian when the Newton iterations a step drift this far above their mean after the
+    # last one (0: never; kernels.integrate)
+    renew_on_drift: float = 0.5
     # fixed steps: good steps at a reduced size before it doubles back towards ``step``
     regrow_after: int = 1
     chunk: float = 0.25          # simulated seconds per compiled call (progress updates between)
@@ -374,8 +377,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     yn = y_start.copy()
     ynm1 = y_start.copy()
     # h_{n-1}, have J, beta of G, h, J age; the predictor's older steps h_{n-2}, h_{n-3} and count
-    # and the sensor samples' count (error-controlled steps)
-    hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    # and the sensor samples' count (error-controlled steps); the Newton iterations a step after the
+    # last full Jacobian, their running mean and the steps since it (kernels.integrate)
+    hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     yold = np.zeros((5, max(n, len(cm.channel_names))))
     J = np.zeros((n, n))        # zeros outside the sparsity pattern: the Jacobian writes only that
     NW = newton_workspace(cm, local=opt.local, tangents=opt.switch_tangents)
@@ -387,7 +391,8 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     adaptive = opt.step_control == "error"
     iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age, opt.predictor, int(adaptive),
                      max(1, opt.regrow_after)], dtype=np.int64)
-    fopt = np.array([opt.rtol, opt.error_scale, opt.error_rtol, opt.step_max if opt.step_max > 0 else 8 * h])
+    fopt = np.array([opt.rtol, opt.error_scale, opt.error_rtol, opt.step_max if opt.step_max > 0 else 8 * h,
+                     opt.renew_on_drift])
     # chunks of output samples
     dt_out = ts[1] - ts[0] if len(ts) > 1 else 1.0
     per = max(1, int(round(opt.chunk / dt_out))) if len(ts) > 1 else 1
