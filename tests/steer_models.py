@@ -33,6 +33,16 @@ def rack_pinion(mesh=None, joint_damping=True, rack_v=0.0, extra=None, inputs=No
         "inputs": inputs or {}, "elements": els, "sensors": sens}))
 
 
+def mesh_state(cm, theta=0.0, x=0.0, w=0.0, v=0.0):
+    """The state of ``rack_pinion``'s model with the pinion angle, rack travel and their rates set."""
+    y = cm.y0.copy()
+    y[cm.state_index("rp.theta")] = theta
+    y[cm.state_index("rack.r_x")] = x
+    y[cm.state_index("rack.v_x")] = v
+    y[cm.state_index("pinion.w_z")] = w
+    return y
+
+
 def outputs(cm, name, t, y):
     e = next(e for e in cm.elements if e.name == name)
     return dict(zip(e.output_names, cm.element_outputs(t, y)[e.outputs]))

@@ -3,19 +3,12 @@
 import numpy as np
 import pytest
 from core_models import kinetic_energy
-from steer_models import RP, cardan, joint_energy, outputs, rack_pinion
+from steer_models import RP, cardan, joint_energy, mesh_state, outputs, rack_pinion
 
 from judder.mbs.rotations import quat_matrix
 from judder.solve.simulate import simulate
 
-
-def _state(cm, theta=0.0, x=0.0, w=0.0, v=0.0):
-    y = cm.y0.copy()
-    y[cm.state_index("rp.theta")] = theta
-    y[cm.state_index("rack.r_x")] = x
-    y[cm.state_index("rack.v_x")] = v
-    y[cm.state_index("pinion.w_z")] = w
-    return y
+_state = mesh_state
 
 
 def test_backlash_no_force_inside_gap_and_force_law_beyond():

@@ -3,7 +3,7 @@ rank-one update of the factorised matrix, and a run with and without it."""
 
 import numpy as np
 import pytest
-from steer_models import outputs
+from steer_models import mesh_state, outputs
 
 from judder.mbs.compile import compile_model
 from judder.model.schema import Model
@@ -19,13 +19,7 @@ def _model(jacobian="grouped", rack_v=0.0):
     return compile_model(cm.model, jacobian=jacobian)
 
 
-def _state(cm, x=0.0, v=0.0, theta=0.0, w=0.0):
-    y = cm.y0.copy()
-    y[cm.state_index("rp.theta")] = theta
-    y[cm.state_index("rack.r_x")] = x
-    y[cm.state_index("rack.v_x")] = v
-    y[cm.state_index("pinion.w_z")] = w
-    return y
+_state = mesh_state
 
 
 @pytest.mark.parametrize("q, qd", [(1.5 * H, 0.0), (2.0 * H, 0.01), (-1.7 * H, -0.02), (1.2 * H, -0.002)])
