@@ -121,10 +121,10 @@ def closure(root: Path = _PKG, modules: list[str] | None = None) -> tuple[str, l
     folder with the files' and folders' stamps (as Python keeps .pyc files by time and size) and
     used while every stamp is the same; otherwise, or if the index is unreadable, recomputed."""
     import json
-
-    import numba
+    from importlib.metadata import version
+    numba_version = version("numba")     # not numba.__version__: importing Numba costs 0.3 s
     mods = modules or _kernel_modules()
-    key = hashlib.sha256(json.dumps([str(root), mods, numba.__version__]).encode()).hexdigest()[:16]
+    key = hashlib.sha256(json.dumps([str(root), mods, numba_version]).encode()).hexdigest()[:16]
     index = cache_dir() / f"source_hash_{key}.json"
     try:
         saved = json.loads(index.read_text())
@@ -139,7 +139,7 @@ def closure(root: Path = _PKG, modules: list[str] | None = None) -> tuple[str, l
     for f in files:
         h.update(str(f.relative_to(root)).encode())
         h.update(f.read_bytes())
-    h.update(numba.__version__.encode())
+    h.update(numba_version.encode())
     digest = h.hexdigest()[:16]
     try:
         with atomic_write(index) as tmp:
