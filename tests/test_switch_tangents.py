@@ -120,3 +120,21 @@ def test_the_column_bearing_reports_the_slopes_of_its_torque(phi, w):
     assert o["damping"] == pytest.approx((torque(phi, w + dw)["torque"] - torque(phi, w - dw)["torque"]) / (2 * dw),
                                          rel=1e-5, abs=1e-6)
     assert o["damping"] < 0               # friction and stop damping oppose the rate
+
+
+def test_a_drifting_newton_renews_its_jacobian():
+    """The brush-ring, hydraulic car's slow nonlinearities make the Jacobian stale without ever
+    making Newton slow enough for a renewal; the drift rule renews it (docs/architecture.md)."""
+    from judder.maneuvers.base import run_maneuver
+    from judder.maneuvers.judder_braking import judder_braking
+    runs = {}
+    for drift in (0.0, 0.5):
+        run = run_maneuver(judder_braking(speed_end="160 km/h"), None, progress=False,
+                           overrides={"parameters.tire_model": "brush", "parameters.steering_type": "hydraulic",
+                                      "simulation.renew_on_drift": drift})
+        runs[drift] = (run.result.metadata["stats"], run.responses)
+    (s0, r0), (s1, r1) = runs[0.0], runs[0.5]
+    assert s1["newton_iterations"] < 0.85 * s0["newton_iterations"]
+    assert s1["jacobians"] > s0["jacobians"]
+    for k in r0:                          # the same responses, to far inside their uncertainty
+        assert r1[k] == pytest.approx(r0[k], rel=5e-3), k

@@ -319,6 +319,9 @@ class SimulationSettings(Strict):
     # the Newton matrix follows switching laws' slopes (a tooth contact) by a low-rank update
     # between Jacobians (docs/architecture.md, "Switching laws in the Newton matrix")
     switch_tangents: bool = True
+    # a full Jacobian when the Newton iterations a step drift this far above their mean after the
+    # last one (0: never; ibid., "Renewal on drift")
+    renew_on_drift: Annotated[float, Field(ge=0)] = 0.5
 
 
 def _element_union():

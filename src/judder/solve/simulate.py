@@ -124,7 +124,7 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
     method = s.method if method is None else method
     opt = options or SolverOptions(local=s.local_integration, predictor=s.predictor, step_control=s.step_control,
                                    error_scale=s.error_scale, error_rtol=s.error_rtol, step_max=s.step_max,
-                                   switch_tangents=s.switch_tangents)
+                                   switch_tangents=s.switch_tangents, renew_on_drift=s.renew_on_drift)
     ts, h = output_times(t0, t_end, step, output_rate)
     n_values = len(ts) * (len(cm.channel_names) + (cm.n if store_states else 0))
     if n_values > MAX_OUTPUT_VALUES:
