@@ -457,7 +457,9 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     device for variable steps), held below ``fopt[1]`` Newton scales plus ``fopt[2]`` relative,
     steps up to ``fopt[3]``; the sensors are evaluated at every step and the samples at ``t_out``
     interpolated (quadratic through the last three steps; ``yold`` rows 2-4 hold them).
-    ``fopt``: rtol.
+    ``fopt``: rtol; ``fopt[4]`` the iterations' drift that renews the Jacobian (0: never; the mean
+    after the last full Jacobian, a running mean and the steps since carried in hist[9:12]).
+    ``NW.tg``: the switching laws whose slopes every Newton solve takes (``tangent_*`` above).
     ``stats``: steps, rhs calls, Jacobians, factorisations, Newton failures, step reductions,
     [6] status, [7] index of the worst state at failure, [8] Newton iterations, [9] partial
     Jacobian renewals. Returns the time reached.
