@@ -72,3 +72,29 @@ def test_the_helpers_compile_each_kernel_for_the_types_the_generated_code_passes
         want = tuple(typeof(a) for a in args)
         got = _call_types(probe, len(args))
         assert got == [want], (fam.name, got, want)
+
+
+def test_old_compiled_code_is_pruned_and_what_is_in_use_kept(tmp_path):
+    import time
+
+    from judder.mbs.codegen import PRUNE_AFTER_S, prune_cache
+    now = time.time()
+    old, recent, current = "judder_gen_0000000000000001", "judder_gen_0000000000000002", "judder_gen_0000000000000003"
+    (tmp_path / "__pycache__").mkdir()
+    for name, age in ((old, 2 * PRUNE_AFTER_S), (recent, 2 * PRUNE_AFTER_S), (current, 3 * PRUNE_AFTER_S)):
+        files = [tmp_path / f"{name}.py", tmp_path / "__pycache__" / f"{name}.rhs-37.py311.nbi"]
+        for f in files:
+            f.write_text("x")
+            os.utime(f, (now - age, now - age))
+    (tmp_path / f"{recent}.used").touch()          # its source is old, but a process used it today
+    kold, knew = tmp_path / "kernels" / "aaaa", tmp_path / "kernels" / "bbbb"
+    for d, age in ((kold, 2 * PRUNE_AFTER_S), (knew, 0)):
+        d.mkdir(parents=True)
+        (d / ".used").touch()
+        os.utime(d / ".used", (now - age, now - age))
+        os.utime(d, (now - age, now - age))
+    gone = prune_cache(tmp_path, current, now)
+    assert sorted(gone) == sorted([old, "kernels/aaaa"])
+    assert not (tmp_path / f"{old}.py").exists() and not any((tmp_path / "__pycache__").glob(f"{old}.*"))
+    assert (tmp_path / f"{recent}.py").exists() and (tmp_path / f"{current}.py").exists()
+    assert any((tmp_path / "__pycache__").glob(f"{current}.*")) and knew.is_dir() and not kold.exists()

@@ -216,6 +216,47 @@ def _numba_setup() -> None:
         pass
 
 
+PRUNE_AFTER_S = 30 * 86400
+
+
+def _mark_used(marker: Path) -> None:
+    """Record a use (a marker's time: touching the cached source itself would make a Numba that
+    stamps files by their time recompile)."""
+    try:
+        marker.touch()
+    except OSError:
+        pass
+
+
+def prune_cache(folder: Path, keep: str, now: float | None = None) -> list[str]:
+    """Remove the generated modules other than ``keep`` (with their Numba cache files) and the
+    kernels' folders that no process has used for PRUNE_AFTER_S. Returns what went. A cache file
+    another process still wanted costs it a compile, never a wrong result."""
+    import shutil
+    import time
+    now = time.time() if now is None else now
+    gone = []
+
+    def last_use(*paths) -> float:
+        return max((p.stat().st_mtime for p in paths if p.exists()), default=now)
+    try:
+        for py in folder.glob("judder_gen_*.py"):
+            name = py.stem
+            if name == keep or now - last_use(py, folder / f"{name}.used") < PRUNE_AFTER_S:
+                continue
+            for f in [py, folder / f"{name}.used", *(folder / "__pycache__").glob(f"{name}.*")]:
+                f.unlink(missing_ok=True)
+            gone.append(name)
+        kernels = folder / "kernels"
+        for d in kernels.iterdir() if kernels.is_dir() else ():
+            if d.is_dir() and now - last_use(d, d / ".used") >= PRUNE_AFTER_S:
+                shutil.rmtree(d, ignore_errors=True)
+                gone.append(f"kernels/{d.name}")
+    except OSError:
+        pass                             # a cache we cannot tidy still works
+    return gone
+
+
 def module_name(src: str | None = None) -> str:
     """The generated module's name. It covers the generated text too: a process whose registry
     predates an edit writes a module under another name instead of a stale one under this name."""
@@ -239,6 +280,8 @@ def _load_module():
     if damaged or not path.exists():
         with atomic_write(path) as tmp:   # a unique temporary name: concurrent processes may both write
             tmp.write_text(src, encoding="utf-8")
+        prune_cache(cache_dir(), name)   # a new version: what no process has used for a month goes
+    _mark_used(cache_dir() / f"{name}.used")
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod

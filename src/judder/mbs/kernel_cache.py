@@ -67,6 +67,12 @@ def configure(folder: str, stamp: str, files) -> None:
     """Cache the functions defined in ``files`` under ``folder``/``stamp``."""
     _state["folder"] = os.path.join(str(folder), "kernels", stamp)
     _state["stamp"] = stamp
+    try:                                 # a use, for codegen.prune_cache
+        os.makedirs(_state["folder"], exist_ok=True)
+        with open(os.path.join(_state["folder"], ".used"), "a"):
+            os.utime(os.path.join(_state["folder"], ".used"))
+    except OSError:
+        pass
     _state["files"] = frozenset(os.path.realpath(str(f)) for f in files)
 
 
