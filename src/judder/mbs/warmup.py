@@ -19,21 +19,17 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 ENTRY_POINTS = ("f_eval", "jacobian", "integrate", "sensors_eval")
 
 
-def _module_name() -> str:
-    from judder.mbs import codegen
-    return codegen.module_name()
-
-
 def up_to_date() -> bool:
     """Whether this version's generated module already has cached code for every entry point the
     runs call from Python (Numba's index files beside it; their names carry the function)."""
-    from judder.mbs.codegen import cache_dir
-    name = _module_name()
+    from judder.mbs.codegen import cache_dir, module_name
+    name = module_name()
     folder = cache_dir() / "__pycache__"
     if not folder.is_dir():
         return False
@@ -67,7 +63,7 @@ def helper(k: int, n_helpers: int, rhs_wait_s: float = 600.0) -> None:
     import numpy as np
 
     from judder.elements.registry import families
-    from judder.mbs.codegen import cache_dir, compiled_module
+    from judder.mbs.codegen import cache_dir, compiled_module, module_name
     from judder.solve.simulate import newton_workspace
     code = compiled_module()             # activates Numba with the closure's kernel cache
     cm = _sample()
@@ -89,11 +85,15 @@ def helper(k: int, n_helpers: int, rhs_wait_s: float = 600.0) -> None:
                        ("transport", (r, y, nb, NW.qJ, types.literal(True))), ("normalise_quaternions", (y, nb)),
                        ("record_quaternions", (y, nb, NW.qJ)), ("partial_ok", (0, y, nb, NW.qJ, RB))):
         _compile(getattr(code, name), args)
-    # the rest calls the right-hand side: wait until this process's partner has cached it
+    # the rest calls the right-hand side: wait until this process's partner has cached it (or has
+    # stopped: then this process has nothing left to help with)
     rhs_index = cache_dir() / "__pycache__"
-    name = _module_name()
+    name = module_name()
     t_end = time.monotonic() + rhs_wait_s
+    parent = os.getppid()
     while not any(rhs_index.glob(f"{name}.rhs-*.nbi")) and time.monotonic() < t_end:
+        if os.getppid() != parent:
+            return
         time.sleep(0.5)
     W = cm.work()
     du = np.zeros(0)
@@ -122,28 +122,39 @@ def compile_all(jobs: int | None = None, say=None) -> dict:
     t0 = time.perf_counter()
     if up_to_date():
         return {"compiled": False, "wall_s": time.perf_counter() - t0, "jobs": 0}
-    jobs = max(1, jobs if jobs else (os.cpu_count() or 1))
+    cores = os.cpu_count() or 1
+    jobs = max(1, min(jobs, cores) if jobs else cores)     # more processes than cores only compete
     n_helpers = jobs - 1
     say(f"judder: compiling the element kernels and the solver once for this version, in {jobs} "
         f"process{'es' if jobs > 1 else ''} (a minute or two)")
     env = {**os.environ, "JUDDER_CACHE_DIR": str(cache_dir())}   # the helpers use this process's cache
+    # stderr to files, not pipes: a full pipe would stall a helper until this process reads it
+    logs = [tempfile.TemporaryFile(mode="w+") for _ in range(n_helpers)]
     procs = [subprocess.Popen([sys.executable, "-m", "judder.mbs.warmup", "--helper", str(k), str(n_helpers)],
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-             for k in range(n_helpers)]
+                              env=env, stdout=subprocess.DEVNULL, stderr=logs[k]) for k in range(n_helpers)]
     try:
         _main_workload()
-    finally:
+    except BaseException:       # interrupted or failed: the helpers stop with it, nothing is half-written
+        for p in procs:         # (Numba writes each cache file under a temporary name, then renames it)
+            p.kill()
+            p.wait()
+        raise
+    else:
         failed = []
-        for p in procs:
+        for p, log in zip(procs, logs):
             try:
-                _, err = p.communicate(timeout=120)
+                p.wait(timeout=120)
             except subprocess.TimeoutExpired:
                 p.kill()
-                _, err = p.communicate()
+                p.wait()
             if p.returncode:
-                failed.append((err or "").strip().splitlines()[-1:] or [f"exit {p.returncode}"])
-        for msg in failed:   # a helper only saves time: its failure is reported, never fatal
-            say(f"judder: a compile helper stopped ({msg[0]}); this process compiled the rest")
+                log.seek(0)
+                failed.append(log.read().strip().splitlines()[-1:] or [f"exit {p.returncode}"])
+    finally:
+        for log in logs:
+            log.close()
+    for msg in failed:       # a helper only saves time: its failure is reported, never fatal
+        say(f"judder: a compile helper stopped ({msg[0]}); this process compiled the rest")
     wall = time.perf_counter() - t0
     say(f"judder: compiled in {wall:.0f} s")
     return {"compiled": True, "wall_s": wall, "jobs": jobs, "helpers_failed": len(failed)}
@@ -154,7 +165,7 @@ def register(app) -> None:
 
     @app.command("compile")
     def compile_cmd(jobs: int = typer.Option(0, "--jobs", "-j",
-                                             help="Processes (default 0: one per core).")):
+                                             help="Processes (default 0: one per core; at most one per core).")):
         """Compile the element kernels and the solver now (once per version), on every core, so
         the first run does not; nothing is done when the compiled code is cached."""
         from judder.errors import ModelError

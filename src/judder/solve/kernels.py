@@ -394,15 +394,18 @@ def tangent_correct(x, W, NW, JG, beta):
     n = x.shape[0]
     eout = W[2]
     S = NW.tgS
-    moved = False
+    moved = False                     # nothing to do (every law where J has it): no products either
+    for i in range(mt):
+        if NW.tgK[i, 3] > 0.0 and (eout[NW.tg[i, 3]] != NW.tgK[i, 0] or eout[NW.tg[i, 4]] != NW.tgK[i, 1]):
+            moved = True
+    if not moved:
+        return
     for i in range(mt):
         dk = 0.0
         dc = 0.0
         if NW.tgK[i, 3] > 0.0:
             dk = eout[NW.tg[i, 3]] - NW.tgK[i, 0]
             dc = eout[NW.tg[i, 4]] - NW.tgK[i, 1]
-        if dk != 0.0 or dc != 0.0:
-            moved = True
         ax = 0.0
         avx = 0.0
         for p in range(1, NW.tgI[i, 0] + 1):
@@ -412,8 +415,6 @@ def tangent_correct(x, W, NW, JG, beta):
         S[i, mt] = dk * ax + dc * avx
         for j in range(mt):
             S[i, j] = (1.0 if i == j else 0.0) - beta * (dk * NW.tgAU[i, j, 0] + dc * NW.tgAU[i, j, 1])
-    if not moved:
-        return
     for p in range(mt):               # near the identity: no pivoting
         if abs(S[p, p]) < 0.05:
             return
