@@ -50,7 +50,8 @@ def test_recovers_the_changed_stiffness_and_names_the_inert_parameter(tmp_path):
     k_true = hardness_stiffness_factor(TRUE_DV3, 80.0)
     assert float(k_true) == pytest.approx(1.41, abs=0.01)
     assert hardness_stiffness_factor(dv3["value"], 80.0) == pytest.approx(k_true, rel=0.05)
-    assert not seat["identified"] and "hardly depend" in seat["reason"]
+    # (below 1e-6 of the largest column the reason says it does not depend on it at all)
+    assert not seat["identified"] and ("hardly depend" in seat["reason"] or "do not depend" in seat["reason"])
     assert seat["relative_sensitivity"] < 1e-3 < dv1["relative_sensitivity"]
     sens = res["sensitivity"]["summary"]
     assert sens["DV3"]["seen"] and not sens["seat_rot_stiffness"]["seen"]

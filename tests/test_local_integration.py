@@ -36,9 +36,9 @@ def _one_bushing(with_bw=True, with_maxwell=True) -> Model:
         "sensors": {"block": {"type": "body", "body": "block"}}})
 
 
-def _run(model, local, h=5e-4, t_end=0.6):
+def _run(model, local, h=5e-4, t_end=0.6, accept_first=True):
     return simulate(model, t_end=t_end, step=h, output_rate=1 / h,
-                    options=SolverOptions(local=local), store_states=True)
+                    options=SolverOptions(local=local, accept_first=accept_first), store_states=True)
 
 
 def test_local_states_leave_the_global_system():
@@ -66,11 +66,35 @@ def test_local_equals_global_discrete_solution(with_bw, with_maxwell):
     assert d_local < 5e-5 * amp, (d_local, amp)
     assert d_local < 0.05 * d_half, (d_local, d_half)
     # the internal states themselves (kept in y by the element's solution): within a few of the
-    # global Newton's scale for them (1e-8), which the local solve (1e-13) is far inside
+    # global Newton's scale for them (1e-8), which the local solve (1e-13) is far inside; both
+    # runs to the second iterate's stopping test (a first iterate taken on the last step's
+    # contraction rate leaves up to one scale a step, which a hysteresis state sums: below)
+    g, loc = _run(model, False, accept_first=False), _run(model, True, accept_first=False)
     cm = compile_model(model)
     for i in cm.local_states:
         name = f"state.{cm.state_names[i]}"
-        assert np.abs(loc[name] - g[name]).max() < 20 * cm.sc[i], name
+        assert np.abs(loc[name] - g[name]).max() < 5 * cm.sc[i], name
+
+
+def test_first_iterate_acceptance_within_newton_error():
+    """Newton stopping at its first iterate on the last step's contraction rate (the default)
+    against always checking the second: the block's motion within 2e-5 of its amplitude and under
+    2 % of the step's own error (the h/2 run's difference), the hysteresis states within 50 of
+    their Newton scales, with 40 % fewer iterations."""
+    model = _one_bushing(True, False)
+    one, two = _run(model, False), _run(model, False, accept_first=False)
+    half = _run(model, False, h=2.5e-4, accept_first=False)
+    x = "block.pos_x"
+    amp = np.abs(two[x]).max()
+    d = np.abs(one[x] - two[x]).max()
+    d_half = np.abs(half[x][::2] - two[x]).max()
+    assert d < 2e-5 * amp and d < 0.02 * d_half, (d / amp, d / d_half)
+    cm = compile_model(model)
+    for i in cm.local_states:
+        name = f"state.{cm.state_names[i]}"
+        assert np.abs(one[name] - two[name]).max() < 50 * cm.sc[i], name
+    it1, it2 = (r.metadata["stats"]["newton_iterations"] for r in (one, two))
+    assert it1 < 0.6 * it2, (it1, it2)
 
 
 def test_local_order_two():

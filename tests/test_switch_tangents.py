@@ -7,7 +7,7 @@ from steer_models import mesh_state, outputs
 
 from judder.mbs.compile import compile_model
 from judder.model.schema import Model
-from judder.solve.simulate import SolverOptions, _run_fixed, newton_workspace, output_times
+from judder.solve.simulate import SolverOptions, _run_fixed, newton_workspace, output_times, simulate
 
 H = 0.125e-3            # half the default backlash
 
@@ -122,19 +122,36 @@ def test_the_column_bearing_reports_the_slopes_of_its_torque(phi, w):
     assert o["damping"] < 0               # friction and stop damping oppose the rate
 
 
+def _hardening_block() -> Model:
+    """A 2 kg block on a hardening bush (2e4 N/m plus 4e8 N/m^3), pushed by a ramp to 3 kN over a
+    second with a 40 Hz, 200 N shake: its stiffness grows fivefold, slowly enough that Newton is
+    never slow enough at one step to renew the Jacobian."""
+    xs = np.linspace(-0.02, 0.02, 21)
+    f = 2e4 * xs + 4e8 * xs ** 3
+    push = {"type": "force", "body": "block", "point": [0, 0, 0], "direction": [1, 0, 0]}
+    return Model.model_validate({
+        "name": "hardening", "gravity": [0, 0, 0],
+        "bodies": {"block": {"mass": 2.0, "inertia": [0.01, 0.01, 0.01], "com": [0, 0, 0]}},
+        "inputs": {"push": {"dimension": "force", "signal": {"type": "table", "t": [0.0, 1.0], "values": [0.0, 3000.0]}},
+                   "shake": {"dimension": "force", "signal": {"type": "sine", "amplitude": 200.0, "frequency": 40.0}}},
+        "elements": {
+            "bush": {"type": "nonlinear_bushing", "i": "ground", "j": "block", "position": [0, 0, 0],
+                     "stiffness": [2e4, 2e5, 2e5], "rot_stiffness": [2e3, 2e3, 2e3], "damping": [20, 200, 200],
+                     "rot_damping": [2, 2, 2], "directions": {"x": {"curve": {"x": xs.tolist(), "f": f.tolist()}}}},
+            "push": {**push, "input": "push"}, "shake": {**push, "input": "shake"}},
+        "sensors": {"block": {"type": "body", "body": "block"}}})
+
+
 def test_a_drifting_newton_renews_its_jacobian():
-    """The brush-ring, hydraulic car's slow nonlinearities make the Jacobian stale without ever
-    making Newton slow enough for a renewal; the drift rule renews it (docs/architecture.md)."""
-    from judder.maneuvers.base import run_maneuver
-    from judder.maneuvers.judder_braking import judder_braking
-    runs = {}
-    for drift in (0.0, 0.5):
-        run = run_maneuver(judder_braking(speed_end="160 km/h"), None, progress=False,
-                           overrides={"parameters.tire_model": "brush", "parameters.steering_type": "hydraulic",
-                                      "simulation.renew_on_drift": drift})
-        runs[drift] = (run.result.metadata["stats"], run.responses)
-    (s0, r0), (s1, r1) = runs[0.0], runs[0.5]
-    assert s1["newton_iterations"] < 0.85 * s0["newton_iterations"]
-    assert s1["jacobians"] > s0["jacobians"]
-    for k in r0:                          # the same responses, to far inside their uncertainty
-        assert r1[k] == pytest.approx(r0[k], rel=5e-3), k
+    """A Jacobian gone stale by a slow change of stiffness costs iterations without ever making
+    Newton slow enough for a renewal; the drift rule renews it (docs/architecture.md)."""
+    runs = {d: simulate(_hardening_block(), t_end=1.0, step=5e-4, output_rate=2000,
+                        options=SolverOptions(renew_on_drift=d)) for d in (0.0, 0.5)}
+    s0, s1 = (runs[d].metadata["stats"] for d in (0.0, 0.5))
+    assert s1["newton_iterations"] < 0.92 * s0["newton_iterations"], (s0, s1)
+    assert s1["factorisations"] > s0["factorisations"]
+    # the same motion to a small part of the step's own error (the h/2 run's difference; the 40 Hz
+    # shake at 80 steps a period: 20 % of the amplitude in phase)
+    half = simulate(_hardening_block(), t_end=1.0, step=2.5e-4, output_rate=2000)
+    x0, x1, xh = (r["block.pos_x"] for r in (runs[0.0], runs[0.5], half))
+    assert np.abs(x1 - x0).max() < 0.1 * np.abs(xh - x0).max()

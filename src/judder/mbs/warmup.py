@@ -83,7 +83,8 @@ def helper(k: int, n_helpers: int, rhs_wait_s: float = 600.0) -> None:
                        # the integrator passes its direction flag as a constant: literal types
                        ("transport", (r, y, nb, NW.qJ, types.literal(False))),
                        ("transport", (r, y, nb, NW.qJ, types.literal(True))), ("normalise_quaternions", (y, nb)),
-                       ("record_quaternions", (y, nb, NW.qJ)), ("partial_ok", (0, y, nb, NW.qJ, RB))):
+                       ("record_quaternions", (y, nb, NW.qJ)), ("partial_ok", (0, y, nb, NW.qJ, RB)),
+                       ("pose_predict", (y, r, y, 1e-4, nb))):
         _compile(getattr(code, name), args)
     # the rest calls the right-hand side: wait until this process's partner has cached it (or has
     # stopped: then this process has nothing left to help with)
@@ -101,6 +102,8 @@ def helper(k: int, n_helpers: int, rhs_wait_s: float = 600.0) -> None:
     out = np.empty(max(len(cm.channel_names), 1))
     _compile(code.sensors_eval, (0.0, y, cm.M, W, du, ydot, cm.chi, cm.chf, out))
     _compile(code.sensors_step, (0.0, y, cm.M, W, du, ydot, cm.chi, cm.chf, out, NW))
+    _compile(code.sensors_first, (0.0, y, cm.M, W, du, ydot, cm.chi, cm.chf, out, NW))
+    _compile(code.laws_quiet, (W, NW))
     _compile(code.jacobian_part, (0.0, y, cm.M, W, du, cm.typ, cm.rptr, cm.ridx, cm.JG, J,
                                   (NW.rg_ptr, NW.rg_idx), 0))
 

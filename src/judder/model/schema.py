@@ -306,8 +306,10 @@ class SimulationSettings(Strict):
     output_rate: Q("frequency") = 1000.0
     method: Literal["bdf2", "bdf1", "radau", "bdf"] = "bdf2"
     # the fixed-step loop's Newton predictor: 1 the line through the last two states, 2 or 3 the
-    # polynomial through 3 or 4 (docs/architecture.md, Integrator)
-    predictor: Literal[1, 2, 3] = 1
+    # polynomial through 3 or 4, the poses solved from the velocities (docs/architecture.md, Integrator)
+    predictor: Literal[1, 2, 3] = 2
+    # Newton may stop at the first iterate on the last step's contraction rate (ibid.)
+    accept_first_iterate: bool = True
     # fast internal states solved by their elements over each step (families that can; ibid.)
     local_integration: bool = False
     # fixed steps of ``step``, or error-controlled steps from ``step`` up to step_max (0: 8 x step)

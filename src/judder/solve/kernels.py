@@ -218,12 +218,26 @@ def sensors_eval(t, y, M, W, du, ydot, chi, chf, out):
 
 
 @njit(cache=True)
-def sensors_step(t, y, M, W, du, ydot, chi, chf, out, NW):
-    """``sensors_eval`` in the integrator: a zero-mass link's acceleration from the integration
-    formula (its velocity rows of ydot are force balances, not accelerations)."""
+def sensors_first(t, y, M, W, du, ydot, chi, chf, out, NW):
+    """``sensors_eval`` at the integrator's start: a zero-mass link's acceleration from the
+    integration formula (its velocity rows of ydot are force balances, not accelerations)."""
     f_eval(t, y, M, W, du, ydot)
     for i in NW.mrows:
         ydot[i] = NW.vdot[i]
+    sensors_of(y, W, ydot, chi, chf, out)
+
+
+@njit(cache=True)
+def sensors_step(t, y, M, W, du, ydot, chi, chf, out, NW):
+    """``sensors_eval`` after a step: every body's accelerations from the integration formula
+    (NW.vdot = (y - a) / beta), the derivative the step's solution has. The equations' own rates
+    at y differ from it by the Newton residual over beta: on a light body between stiff bushes
+    its force error k dy over its small mass (a 1 g link's acceleration 1 % off after one
+    iterate). Element outputs and kinematics are those at y."""
+    f_eval(t, y, M, W, du, ydot)
+    for b in range(M.nb):
+        for k in range(7, 13):
+            ydot[13 * b + k] = NW.vdot[13 * b + k]
     sensors_of(y, W, ydot, chi, chf, out)
 
 
@@ -433,6 +447,49 @@ def tangent_correct(x, W, NW, JG, beta):
             x[q] += z * NW.tgU[j, q]
 
 
+@njit(cache=True)
+def pose_predict(y, ypred, a, beta, nb):
+    """The bodies' poses in the predictor solved from their own step equations at the predicted
+    velocities: r = a_r + beta v, and q = a_q + beta q (0, w) / 2, i.e. q = a_q (1, u) / (1 + |u|^2)
+    with u = beta w / 2. The polynomial through past quaternions leaves a spinning wheel's off the
+    unit sphere by (w h)^2 / 4 (1e-3 at 180 km/h), a first Newton correction of 1000 scales; this
+    leaves only the velocities' extrapolation error."""
+    for b in range(nb):
+        o = 13 * b
+        for k in range(3):
+            y[o + k] = a[o + k] + beta * y[o + 7 + k]
+        u0 = 0.5 * beta * y[o + 10]
+        u1 = 0.5 * beta * y[o + 11]
+        u2 = 0.5 * beta * y[o + 12]
+        a0, a1, a2, a3 = a[o + 3], a[o + 4], a[o + 5], a[o + 6]
+        d = 1.0 / (1.0 + u0 * u0 + u1 * u1 + u2 * u2)
+        y[o + 3] = (a0 - (a1 * u0 + a2 * u1 + a3 * u2)) * d
+        y[o + 4] = (a1 + a0 * u0 + (a2 * u2 - a3 * u1)) * d
+        y[o + 5] = (a2 + a0 * u1 + (a3 * u0 - a1 * u2)) * d
+        y[o + 6] = (a3 + a0 * u2 + (a1 * u1 - a2 * u0)) * d
+        for k in range(7):
+            ypred[o + k] = y[o + k]
+
+
+@njit(cache=True)
+def laws_quiet(W, NW):
+    """At a step's first iterate: True when no tracked law's slope moved by more than a quarter
+    since the last step's first iterate (no contact closing or friction switching); the slopes
+    are kept for the next step (NW.tgK columns 2 and 6)."""
+    eout = W[2]
+    quiet = True
+    for m in range(NW.tg.shape[0]):
+        k = eout[NW.tg[m, 3]]
+        c = eout[NW.tg[m, 4]]
+        if abs(k - NW.tgK[m, 2]) > 0.25 * max(abs(k), abs(NW.tgK[m, 2])):
+            quiet = False
+        if abs(c - NW.tgK[m, 6]) > 0.25 * max(abs(c), abs(NW.tgK[m, 6])):
+            quiet = False
+        NW.tgK[m, 2] = k
+        NW.tgK[m, 6] = c
+    return quiet
+
+
 @njit(cache=True, inline="always")
 def lagrange3(x, d1, d2):
     """Weights at x of the quadratic through the nodes 0, d1, d2 (the last three steps, times
@@ -479,6 +536,8 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     # after a step reduction, doubling back waits this many good steps (1: at once; the statics'
     # relaxation, whose large steps fail at every contact and friction switch, waits longer)
     regrow = iopt[5] if iopt.shape[0] > 5 else 1
+    accept_first = iopt.shape[0] > 6 and iopt[6] == 1 and fopt.shape[0] > 5
+    first_tol = fopt[5] if accept_first else 0.0
     n_good = 0
     escale = fopt[1] if adaptive else 0.0
     ertol = fopt[2] if adaptive else 0.0
@@ -526,10 +585,10 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
         jac_age = 0
     beta_f = hist[2]
     hcur = hist[3] if hist[3] > 0.0 else h
-    eta = 1.0
+    eta = hist[12] if hist.shape[0] > 12 else 1.0    # the last measured contraction's eta
     k_out = 0
     if t_out.shape[0] > 0 and t_out[0] <= t0 + 1e-12:
-        sensors_step(t0, yn, M, W, du, ydot, chi, chf, out[0], NW)
+        sensors_first(t0, yn, M, W, du, ydot, chi, chf, out[0], NW)
         yout[0, :] = yn
         k_out = 1
         if adaptive:
@@ -555,6 +614,7 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                     c2 = w * w / (1.0 + 2.0 * w)
                     beta = hs * (1.0 + w) / (1.0 + 2.0 * w)
                     npts = min(porder, 1 + int(hist[7])) + 1
+                    quad = npts >= 3
                     if npts <= 2:
                         for i in range(n):
                             a[i] = c1 * yn[i] - c2 * ynm1[i]
@@ -581,10 +641,12 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                             ypred[i] = v
                 else:
                     beta = hs
+                    quad = False
                     for i in range(n):
                         a[i] = yn[i]
                         y[i] = yn[i]
                         ypred[i] = y[i]
+                pose_predict(y, ypred, a, beta, nb)
                 if lidx.shape[0] > 0:
                     loc[0] = beta
                     for i in lidx:
@@ -628,16 +690,28 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                             iw = i
                     if not finite:
                         break
-                    # Hairer-Wanner stopping test from the second iterate on: the remaining error is
-                    # about eta * err, eta from the contraction rate. (Accepting the first iterate
-                    # on the last step's rate, as Radau5 does, biased a pendulum's period by 5 %:
-                    # these tolerances are not error estimates.)
+                    # Hairer-Wanner stopping test: the remaining error is about eta * err, eta from
+                    # the contraction rate, this step's from the second iterate on. The first
+                    # iterate is taken on the last measured rate (made safer by the power 0.8, as
+                    # Radau5 does; accept_first) when the predictor is the quadratic through three
+                    # states, whose distance to the solution is 11/2 of BDF2's local error (Milne),
+                    # so eta of it is small against that error, and no tracked law switched. (With
+                    # the line through two states and the poses extrapolated, a 60 degree
+                    # pendulum's period came out 4 % short that way; with the line and the poses
+                    # solved, 0.2 %; now 0.03 %, as with two iterates.)
                     if it > 0:
                         theta = err / err_prev
                         if theta > 0.9:
                             break
                         eta = theta / (1.0 - theta)
-                    if (it > 0 and eta * err <= 1.0) or err <= 1.0:
+                        if eta * err <= 1.0:
+                            conv = True
+                            break
+                    elif accept_first and quad:
+                        if laws_quiet(W, NW) and eta ** 0.8 * err <= first_tol:
+                            conv = True
+                            break
+                    elif err <= 1.0:
                         conv = True
                         break
                     err_prev = err
@@ -727,8 +801,9 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                         yout[yout.shape[0] - 1, i] = yn[i]
                     return t
             normalise_quaternions(y, nb)
-            for i in NW.mrows:   # v' of a zero-mass link from the integration formula (for sensors)
-                NW.vdot[i] = (y[i] - a[i]) / beta
+            for bv in range(nb):  # the bodies' v' and w' from the integration formula (sensors)
+                for iv in range(13 * bv + 7, 13 * bv + 13):
+                    NW.vdot[iv] = (y[iv] - a[iv]) / beta
             if porder > 1 or adaptive:   # the older past states (predictor, error estimate)
                 for i in range(n):
                     yold[1, i] = yold[0, i]
@@ -750,9 +825,9 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                     it_mean = it_base
                 else:
                     it_mean += (it + 1 - it_mean) / 32.0
-                    # (above 3 a step too: two is a fresh matrix's, and a model that does not
+                    # (above 2 a step too: a fresh matrix takes 1-2, and a model that does not
                     # drift should not pay renewals that change nothing)
-                    if n_since > 64 and it_mean > it_base + drift_tol and it_mean > 3.0:
+                    if n_since > 64 and it_mean > it_base + drift_tol and it_mean > 2.0:
                         jac_age = jac_age_max
             if adaptive:
                 if abs(t - t_last) < 1e-9 * h:
@@ -810,6 +885,8 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
     hist[2] = beta_f
     hist[3] = hcur
     hist[4] = jac_age
+    if hist.shape[0] > 12:
+        hist[12] = eta
     if drift:
         hist[9] = it_base
         hist[10] = it_mean

@@ -59,7 +59,7 @@ class NewtonWorkspace(NamedTuple):
     tg: np.ndarray        # (m, 7) state s, outputs q, q', dF/dq, dF/dq', the element's row, its force offset
     tgB: np.ndarray       # (m, n) d ydot / dF at the last full Jacobian
     tgU: np.ndarray       # (m, n) G^-1 B after each factorisation
-    tgK: np.ndarray       # (m, 6) slopes in J (k, c), -, B valid, pending (k, c)
+    tgK: np.ndarray       # (m, 7) slopes in J (k, c), k at the last first iterate, B valid, pending (k, c), c at it
     tgAU: np.ndarray      # (m, m, 2) dq/dy . u_j and dq'/dy . u_j
     tgS: np.ndarray       # (m, m + 2) the small system of the update and its right-hand side
     tgI: np.ndarray       # (m, n + 1) count and indices of the states dq/dy, dq'/dy reach

@@ -40,8 +40,13 @@ class SolverOptions:
     # over each step, outside the global Newton (docs/architecture.md)
     local: bool = False
     # order of the Newton predictor: 1 the line through the last two states; 2 or 3 the polynomial
-    # through 3 or 4 (a first iterate closer to the solution: fewer Newton iterations)
-    predictor: int = 1
+    # through 3 or 4 (a first iterate closer to the solution: fewer Newton iterations); the poses
+    # are then solved from the predicted velocities (kernels.pose_predict)
+    predictor: int = 2
+    # Newton may stop at the first iterate when its remaining error, estimated from the last step's
+    # contraction rate, is below first_tol of the Newton scales (kernels.integrate)
+    accept_first: bool = True
+    first_tol: float = 1.0
     # error-controlled steps (docs/architecture.md, Step control): the local error held below
     # error_scale Newton scales (10 nm, 1 um/s at body points: 1 um, 0.1 mm/s at 100) plus
     # error_rtol of each state; steps from ``step`` up to step_max (0: 8 x step)
@@ -124,7 +129,8 @@ def simulate(model, t_end: float | None = None, step: float | None = None, outpu
     method = s.method if method is None else method
     opt = options or SolverOptions(local=s.local_integration, predictor=s.predictor, step_control=s.step_control,
                                    error_scale=s.error_scale, error_rtol=s.error_rtol, step_max=s.step_max,
-                                   switch_tangents=s.switch_tangents, renew_on_drift=s.renew_on_drift)
+                                   switch_tangents=s.switch_tangents, renew_on_drift=s.renew_on_drift,
+                                   accept_first=s.accept_first_iterate)
     ts, h = output_times(t0, t_end, step, output_rate)
     n_values = len(ts) * (len(cm.channel_names) + (cm.n if store_states else 0))
     if n_values > MAX_OUTPUT_VALUES:
@@ -253,7 +259,7 @@ def _tangent_workspace(cm, on: bool) -> dict:
     tg = getattr(cm, "tangents", np.zeros((0, 7), dtype=np.int64))
     tg = np.ascontiguousarray(tg if on else tg[:0], dtype=np.int64)
     m = len(tg)
-    return dict(tg=tg, tgB=np.zeros((m, cm.n)), tgU=np.zeros((m, cm.n)), tgK=np.zeros((m, 6)),
+    return dict(tg=tg, tgB=np.zeros((m, cm.n)), tgU=np.zeros((m, cm.n)), tgK=np.zeros((m, 7)),
                 tgAU=np.zeros((m, m, 2)), tgS=np.zeros((m, m + 2)), tgI=np.zeros((m, cm.n + 1), dtype=np.int64))
 
 
@@ -379,7 +385,7 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
     # h_{n-1}, have J, beta of G, h, J age; the predictor's older steps h_{n-2}, h_{n-3} and count
     # and the sensor samples' count (error-controlled steps); the Newton iterations a step after the
     # last full Jacobian, their running mean and the steps since it (kernels.integrate)
-    hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    hist = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
     yold = np.zeros((5, max(n, len(cm.channel_names))))
     J = np.zeros((n, n))        # zeros outside the sparsity pattern: the Jacobian writes only that
     NW = newton_workspace(cm, local=opt.local, tangents=opt.switch_tangents)
@@ -390,9 +396,9 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                          field="simulation.step_control")
     adaptive = opt.step_control == "error"
     iopt = np.array([opt.max_newton, opt.max_halvings, opt.jacobian_max_age, opt.predictor, int(adaptive),
-                     max(1, opt.regrow_after)], dtype=np.int64)
+                     max(1, opt.regrow_after), int(opt.accept_first)], dtype=np.int64)
     fopt = np.array([opt.rtol, opt.error_scale, opt.error_rtol, opt.step_max if opt.step_max > 0 else 8 * h,
-                     opt.renew_on_drift])
+                     opt.renew_on_drift, opt.first_tol])
     # chunks of output samples
     dt_out = ts[1] - ts[0] if len(ts) > 1 else 1.0
     per = max(1, int(round(opt.chunk / dt_out))) if len(ts) > 1 else 1
