@@ -93,6 +93,26 @@ def test_confidence_is_the_least_squares_covariance_and_flags_a_zero_column():
     assert not wide["parameters"]["b"]["identified"] and "interval" in wide["parameters"]["b"]["reason"]
 
 
+def test_a_weak_column_correlated_with_another_is_not_identified():
+    """A column 1e-6 of the largest and collinear with another: its variance is huge (the
+    least-squares covariance on columns scaled to unit norm), not cut off with the pseudo-inverse's
+    small singular values, which had called such a parameter identified to 4e-6 of its bounds."""
+    rng = np.random.default_rng(5)
+    m = 40
+    a = np.linspace(-1, 1, m)
+    b = rng.standard_normal(m)
+    X = np.column_stack([a, 0.1 * b, 1.1e-6 * b + 1e-9 * rng.standard_normal(m)])
+    r = 0.01 * rng.standard_normal(m)
+    out = confidence(X, r, ["a", "b", "weak"], half_ranges=[1.0, 1.0, 1.0], max_interval=0.25)
+    p = out["parameters"]
+    assert p["a"]["identified"]
+    assert not p["weak"]["identified"] and "hardly depend" in p["weak"]["reason"]
+    assert p["weak"]["half_width_coded"] > 1.0
+    # and the well-posed directions keep the exact least-squares errors
+    C = (r @ r / (m - 3)) * np.linalg.inv(X.T @ X)
+    assert p["a"]["se_coded"] == pytest.approx(np.sqrt(C[0, 0]), rel=1e-6)
+
+
 def test_morris_mu_star_of_a_linear_function():
     X = morris_sample(["x1", "x2"], trajectories=6, levels=4, seed=1)
     y = 3.0 * X[:, 0] + 0.0 * X[:, 1]

@@ -154,8 +154,10 @@ def test_mutated_tir_files_raise_only_model_error(data):
         P = load_tir(name)
     except ModelError as exc:
         assert exc.file == name and exc.reason
-    else:   # what is read is finite: no NaN forces from a file that loads
-        assert all(np.isfinite(v) for v in P.values.values())
+    else:   # what is read is finite: no NaN forces from a file that loads (a range limit the file
+        # leaves out keeps its open default, +-inf; one written as 1e400 is refused)
+        from judder.tire._layout import DEFAULTS
+        assert all(np.isfinite(v) or (np.isinf(v) and v == DEFAULTS.get(k)) for k, v in P.values.items())
     finally:
         os.unlink(name)
 

@@ -183,6 +183,16 @@ def _source() -> str:
     for k, f in enumerate(fams):
         lines += kernel_call(k, f)
     lines += ["", ""]
+    # the kinematics and the outputs of the families ``fsel`` marks (what a step's sensors read)
+    lines += ["@njit(cache=True)", "def rhs_outputs(t, y, u, ydot, M, W, fsel):",
+              "    nb, ip, fp, tab, rng = M.nb, M.ip, M.fp, M.tab, M.rng",
+              "    kin, F, eout = W[0], W[1], W[2]",
+              "    body_kinematics(y, nb, kin)",
+              "    F[:, :] = 0.0",
+              "    ydot[:] = 0.0"]
+    for k, f in enumerate(fams):
+        lines += [f"    if fsel[{k}]:"] + ["    " + ln for ln in kernel_call(k, f)]
+    lines += ["", ""]
     body = ""
     for f in _TEMPLATES:
         tpl = f.read_text()

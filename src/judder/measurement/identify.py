@@ -38,9 +38,13 @@ def confidence(J: np.ndarray, r: np.ndarray, names: list[str], half_ranges, max_
     idx = np.flatnonzero(sens)
     cond = float("nan")
     if idx.size and dof > 0:
-        A = J[:, idx].T @ J[:, idx]
-        cond = float(np.linalg.cond(A))
-        cov[np.ix_(idx, idx)] = s2 * np.linalg.pinv(A, rcond=1e-12)
+        # on columns scaled to unit norm, so the pseudo-inverse's cut-off judges correlation, not
+        # scale: unscaled, a column 1e-6 of the largest fell under it with its variance, and a
+        # parameter the features hardly see came out identified to 4e-6 of its bounds
+        Js = J[:, idx] / norms[idx]
+        A = Js.T @ Js
+        cond = float(np.linalg.cond(J[:, idx].T @ J[:, idx]))
+        cov[np.ix_(idx, idx)] = s2 * np.linalg.pinv(A, rcond=1e-12) / np.outer(norms[idx], norms[idx])
     out = {"residual_variance": s2, "dof": dof, "t_quantile": tq, "confidence": confidence,
            "condition_number": cond, "parameters": {}}
     sd = np.sqrt(np.clip(np.diag(cov), 0, None))

@@ -27,6 +27,7 @@ from judder.solve.newton import record_quaternions, schur_factor, schur_solve, t
 
 rhs = None  # bound to the generated right-hand side in the generated module
 rhs_elements = None  # and to its element part (forces on the kinematics already in W)
+rhs_outputs = None  # and to the kinematics and the sensed families' outputs alone
 borrowed = scratch = None  # judder.mbs.borrow's, imported by the generated module (they need Numba)
 
 # --- BEGIN KERNELS ---
@@ -233,8 +234,14 @@ def sensors_step(t, y, M, W, du, ydot, chi, chf, out, NW):
     (NW.vdot = (y - a) / beta), the derivative the step's solution has. The equations' own rates
     at y differ from it by the Newton residual over beta: on a light body between stiff bushes
     its force error k dy over its small mass (a 1 g link's acceleration 1 % off after one
-    iterate). Element outputs and kinematics are those at y."""
-    f_eval(t, y, M, W, du, ydot)
+    iterate). Kinematics and element outputs are those at y; only the families whose outputs a
+    sensor reads are evaluated (NW.fsel; on the judder run the tyres, brakes, springs, hands and
+    mesh, not the joints and bushes)."""
+    u = W[4]
+    eval_inputs(t, M.sig_kind, M.sig_par, M.sig_tab, u)
+    for k in range(du.shape[0]):
+        u[k] += du[k]
+    rhs_outputs(t, y, u, ydot, M, W, NW.fsel)
     for b in range(M.nb):
         for k in range(7, 13):
             ydot[13 * b + k] = NW.vdot[13 * b + k]

@@ -13,6 +13,8 @@ import numpy as np
 
 from judder.jit import njit
 
+scratch = None  # judder.mbs.borrow's, imported by the generated module (it needs Numba)
+
 
 class NewtonWorkspace(NamedTuple):
     """Arrays of the structured Newton solve (made by ``judder.solve.simulate.newton_workspace``);
@@ -54,6 +56,7 @@ class NewtonWorkspace(NamedTuple):
     wbz: np.ndarray       # "Reference counts and allocations")
     step: np.ndarray      # integrate's six state vectors (iterate, f, residual, a, predictor, ydot)
     pose_sparse: np.ndarray  # [0] = 1 when every body's Ppi and T have the pose-rate structure
+    fsel: np.ndarray      # per family (codegen's order): 1 when a sensor reads one of its outputs
     # tracked scalar laws (CompiledModel.tangents; none when off): the Newton matrix follows their
     # slopes between Jacobians by a rank-m update (kernels.tangent_*; docs/architecture.md)
     tg: np.ndarray        # (m, 7) state s, outputs q, q', dF/dq, dF/dq', the element's row, its force offset
@@ -179,7 +182,7 @@ def block_lu_pack(S, order, latp, lati, D, Lb, Ub):
             for i in range(6):
                 for j in range(6):
                     Lb[q, j, i] = S[o + i, b0 + j]      # transposed: column j of L as a row
-                    Ub[q, i, j] = S[b0 + i, o + j]
+                    Ub[q, j, i] = S[b0 + i, o + j]      # and column j of U
 
 
 @njit(cache=True)
@@ -189,7 +192,7 @@ def block_lu_solve(D, Lb, Ub, piv, order, latp, lati, b):
     forward substitution, in elimination order (getrs). Applying each swap only when its column
     came up, as before, used earlier blocks' multipliers on unswapped rows: wrong by orders of
     magnitude whenever a diagonal block pivoted (large steps; the car at beta = 10 ms). Every entry
-    of b sees its subtractions in the order of the unpacked column-by-column solve."""
+    of b sees the forward subtractions in the order of the unpacked column-by-column solve."""
     nblk = order.shape[0]
     for p in range(nblk):
         b0 = 6 * order[p]
@@ -216,17 +219,24 @@ def block_lu_solve(D, Lb, Ub, piv, order, latp, lati, b):
                 for c in range(6):
                     acc -= Lb[q, c, i] * b[b0 + c]
                 b[o + i] = acc
+    # backward: the later blocks' terms first, six rows side by side (column j of each U block
+    # is contiguous), then the diagonal block's triangle
+    w = scratch(6)
     for p in range(nblk - 1, -1, -1):
         k = order[p]
         b0 = 6 * k
+        for i in range(6):
+            w[i] = b[b0 + i]
+        for q in range(latp[k], latp[k + 1]):
+            o = 6 * lati[q]
+            for j in range(6):
+                xj = b[o + j]
+                for i in range(6):
+                    w[i] -= Ub[q, j, i] * xj
         for c in range(5, -1, -1):
-            acc = b[b0 + c]
+            acc = w[c]
             for j in range(c + 1, 6):
                 acc -= D[k, c, j] * b[b0 + j]
-            for q in range(latp[k], latp[k + 1]):
-                o = 6 * lati[q]
-                for j in range(6):
-                    acc -= Ub[q, c, j] * b[o + j]
             b[b0 + c] = acc / D[k, c, c]
 
 

@@ -251,7 +251,22 @@ def newton_workspace(cm: CompiledModel, local: bool = False, tangents: bool = Tr
         LUl=np.zeros((max(len(lati), 1), 6, 6)), LUu=np.zeros((max(len(lati), 1), 6, 6)),
         **massless_workspace(cm.M.bodies, nb, cm.n), wa=np.zeros(max(7 * nb, 1)), wrt=np.zeros(max(nV, 1)),
         wbz=np.zeros(mmax), step=np.zeros((6, cm.n)), pose_sparse=np.zeros(1, dtype=np.int64),
+        fsel=sensed_families(cm),
         **_tangent_workspace(cm, tangents))
+
+
+def sensed_families(cm: CompiledModel) -> np.ndarray:
+    """Per family in the generated code's order: 1 when a sensor reads one of its elements'
+    outputs (``kernels.sensors_step`` evaluates only those after a step)."""
+    from judder.elements.registry import families
+    names = list(families())
+    out = np.zeros(len(names), dtype=np.int64)
+    chi = getattr(cm, "chi", np.zeros((0, 5), dtype=np.int64))   # (a bare solver test's model has none)
+    read = {int(e) for kind, e in zip(chi[:, 0], chi[:, 4]) if kind == 7}
+    for el in getattr(cm, "elements", []):
+        if any(el.outputs.start <= e < el.outputs.stop for e in read):
+            out[names.index(el.family)] = 1
+    return out
 
 
 def _tangent_workspace(cm, on: bool) -> dict:
