@@ -13,8 +13,6 @@ import numpy as np
 
 from judder.jit import njit
 
-scratch = None  # judder.mbs.borrow's, imported by the generated module (it needs Numba)
-
 
 class NewtonWorkspace(NamedTuple):
     """Arrays of the structured Newton solve (made by ``judder.solve.simulate.newton_workspace``);
@@ -221,20 +219,23 @@ def block_lu_solve(D, Lb, Ub, piv, order, latp, lati, b):
                 b[o + i] = acc
     # backward: the later blocks' terms first, six rows side by side (column j of each U block
     # is contiguous), then the diagonal block's triangle
-    w = scratch(6)
     for p in range(nblk - 1, -1, -1):
         k = order[p]
         b0 = 6 * k
-        for i in range(6):
-            w[i] = b[b0 + i]
+        w0, w1, w2, w3, w4, w5 = b[b0], b[b0 + 1], b[b0 + 2], b[b0 + 3], b[b0 + 4], b[b0 + 5]
         for q in range(latp[k], latp[k + 1]):
             o = 6 * lati[q]
             for j in range(6):
                 xj = b[o + j]
-                for i in range(6):
-                    w[i] -= Ub[q, j, i] * xj
+                w0 -= Ub[q, j, 0] * xj
+                w1 -= Ub[q, j, 1] * xj
+                w2 -= Ub[q, j, 2] * xj
+                w3 -= Ub[q, j, 3] * xj
+                w4 -= Ub[q, j, 4] * xj
+                w5 -= Ub[q, j, 5] * xj
+        b[b0], b[b0 + 1], b[b0 + 2], b[b0 + 3], b[b0 + 4], b[b0 + 5] = w0, w1, w2, w3, w4, w5
         for c in range(5, -1, -1):
-            acc = w[c]
+            acc = b[b0 + c]
             for j in range(c + 1, 6):
                 acc -= D[k, c, j] * b[b0 + j]
             b[b0 + c] = acc / D[k, c, c]
