@@ -34,3 +34,19 @@ def test_a_failing_command_says_what_it_printed(monkeypatch):
     monkeypatch.setattr(b, "_FIRST_STEP", "import sys; sys.exit(' '.join(['no', 'model', 'here']))")
     with pytest.raises(Exception, match="no model here"):
         bench_start(repeats=1)
+
+
+def test_a_cached_first_step_imports_no_scipy_linalg_and_blas_still_compiles():
+    """Numba's one-off BLAS check at set-up is answered from the installed files (judder.mbs.codegen
+    ``_blas_check_from_files``): a cached model's first step imports no scipy.linalg (0.15-0.2 s),
+    and a function using BLAS compiles and runs afterwards, Numba's own check then importing it."""
+    import subprocess
+    import sys
+    code = ("import sys\nfrom judder.bench import _FIRST_STEP\nexec(_FIRST_STEP)\n"
+            "print('linalg' if 'scipy.linalg' in sys.modules else 'none')\n"
+            "import numpy as np\nfrom numba import njit\n"
+            "f = njit(lambda a, b: np.dot(a, b))\nprint(f(np.eye(3) * 2.0, np.ones(3)).sum())\n"
+            "print('linalg' if 'scipy.linalg' in sys.modules else 'none')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split() == ["none", "6.0", "linalg"], out.stdout

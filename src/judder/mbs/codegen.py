@@ -217,13 +217,52 @@ def compiled_module():
 
 def _numba_setup() -> None:
     """What Numba does on the first call of any compiled function (its typing and lowering
-    registries, the BLAS check that imports scipy.linalg: 0.3 s), done here with the rest of the
-    set-up; left to that first call if Numba's internals move."""
+    registries: 0.15 s), done here with the rest of the set-up; left to that first call if Numba's
+    internals move."""
     try:
         from numba.core.registry import cpu_target
-        cpu_target.target_context.refresh()
+        with _blas_check_from_files():
+            cpu_target.target_context.refresh()
     except (ImportError, AttributeError):
         pass
+
+
+class _blas_check_from_files:
+    """Numba's arraymath, imported by that set-up, asks once whether BLAS is there by importing
+    scipy.linalg (0.15-0.2 s a process; judder's compiled code calls no BLAS). While the set-up runs,
+    that first question is answered from the installed files (scipy's cython_blas extension);
+    every later call, as when Numba compiles an np.dot, is Numba's own check."""
+
+    def __enter__(self):
+        import sys
+        self.linalg = None
+        if "numba.np.arraymath" in sys.modules:
+            return self
+        try:
+            import importlib.util
+            import numba.np.linalg as linalg
+            spec = importlib.util.find_spec("scipy")
+            root = Path(spec.origin).parent / "linalg" if spec and spec.origin else None
+            if root is None or not any(root.glob("cython_blas*")):
+                return self             # not installed: Numba's own check says so
+        except (ImportError, AttributeError, ValueError):
+            return self
+        real = linalg.ensure_blas
+        asked = []
+
+        def ensure_blas():
+            if asked:
+                return real()
+            asked.append(True)
+
+        self.linalg, self.real = linalg, real
+        linalg.ensure_blas = ensure_blas   # bound by arraymath as it is imported
+        return self
+
+    def __exit__(self, *exc):
+        if self.linalg is not None:
+            self.linalg.ensure_blas = self.real
+        return False
 
 
 PRUNE_AFTER_S = 30 * 86400
