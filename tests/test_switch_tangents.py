@@ -132,7 +132,8 @@ def _hardening_block() -> Model:
     return Model.model_validate({
         "name": "hardening", "gravity": [0, 0, 0],
         "bodies": {"block": {"mass": 2.0, "inertia": [0.01, 0.01, 0.01], "com": [0, 0, 0]}},
-        "inputs": {"push": {"dimension": "force", "signal": {"type": "table", "t": [0.0, 1.0], "values": [0.0, 3000.0]}},
+        "inputs": {"push": {"dimension": "force",
+                            "signal": {"type": "table", "t": [0.0, 1.0], "values": [0.0, 3000.0]}},
                    "shake": {"dimension": "force", "signal": {"type": "sine", "amplitude": 200.0, "frequency": 40.0}}},
         "elements": {
             "bush": {"type": "nonlinear_bushing", "i": "ground", "j": "block", "position": [0, 0, 0],

@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-import numpy as np
 from pydantic import model_validator
 
 from judder.elements._axial import axial_torque, axis_rate, poly_stop, smooth_coulomb

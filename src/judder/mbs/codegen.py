@@ -239,7 +239,6 @@ class _blas_check_from_files:
         if "numba.np.arraymath" in sys.modules:
             return self
         try:
-            import importlib.util
             import numba.np.linalg as linalg
             spec = importlib.util.find_spec("scipy")
             root = Path(spec.origin).parent / "linalg" if spec and spec.origin else None

@@ -373,7 +373,6 @@ def schur_solve(r, nb, NW):
     zblk, lp, lv, Ppi, T, GVP, spiv, Zi, GZP, We = (NW.zblk, NW.lp, NW.lv, NW.Ppi, NW.T, NW.GVP, NW.spiv,
                                                    NW.Zi, NW.GZP, NW.We)
     adjp, adji, order, latp, lati = NW.adjp, NW.adji, NW.order, NW.latp, NW.lati
-    nP = 7 * nb
     nV = 6 * nb
     a = NW.wa
     sparse = NW.pose_sparse[0] == 1
@@ -411,7 +410,6 @@ def schur_solve(r, nb, NW):
                 c5 -= GVP[q, 5, l] * al
         o6 = 6 * bi
         rt[o6], rt[o6 + 1], rt[o6 + 2], rt[o6 + 3], rt[o6 + 4], rt[o6 + 5] = c0, c1, c2, c3, c4, c5
-    mmax = Zi.shape[1]
     nside = lp.shape[1] // 7
     bz = NW.wbz
     Yz, BZ = NW.Yz, NW.BZ
