@@ -81,8 +81,9 @@ def helper(k: int, n_helpers: int, rhs_wait_s: float = 600.0) -> None:
     from numba import types
     for name, args in (("schur_factor", (J, 1e-4, nb, NW)), ("schur_solve", (r, nb, NW)),
                        # the integrator passes its direction flag as a constant: literal types
-                       ("transport", (r, y, nb, NW.qJ, types.literal(False))),
-                       ("transport", (r, y, nb, NW.qJ, types.literal(True))), ("normalise_quaternions", (y, nb)),
+                       ("transport", (r, nb, NW.trot, types.literal(False))),
+                       ("transport", (r, nb, NW.trot, types.literal(True))),
+                       ("transport_rotations", (y, nb, NW.qJ, NW.trot)), ("normalise_quaternions", (y, nb)),
                        ("record_quaternions", (y, nb, NW.qJ)), ("partial_ok", (0, y, nb, NW.qJ, RB)),
                        ("pose_predict", (y, r, y, 1e-4, nb))):
         _compile(getattr(code, name), args)

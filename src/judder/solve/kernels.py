@@ -23,7 +23,13 @@ from judder.mbs.bodies import (  # noqa: E402
     massless_dynamics_one,
 )
 from judder.mbs.signals import eval_inputs  # noqa: E402  (imported again by the generated module)
-from judder.solve.newton import record_quaternions, schur_factor, schur_solve, transport  # noqa: E402  (inlined)
+from judder.solve.newton import (  # noqa: E402  (inlined)
+    record_quaternions,
+    schur_factor,
+    schur_solve,
+    transport,
+    transport_rotations,
+)
 
 rhs = None  # bound to the generated right-hand side in the generated module
 rhs_elements = None  # and to its element part (forces on the kinematics already in W)
@@ -681,11 +687,12 @@ def integrate(t0, yn, ynm1, yold, hist, J, NW, t_out, h, order, M, W, typ, sc, c
                         r[i] = 0.0
                     for i in NW.mrows:   # a zero-mass link's balance rows: 0 - beta f (mass flag 0)
                         r[i] = beta * f[i]
-                    transport(r, y, nb, qJ, False)
+                    transport_rotations(y, nb, qJ, NW.trot)
+                    transport(r, nb, NW.trot, False)
                     schur_solve(r, nb, NW)
                     if NW.tg.shape[0] > 0:
                         tangent_correct(r, W, NW, JG, beta)
-                    transport(r, y, nb, qJ, True)
+                    transport(r, nb, NW.trot, True)
                     err = 0.0
                     for i in range(n):
                         y[i] += r[i]

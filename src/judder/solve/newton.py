@@ -55,6 +55,7 @@ class NewtonWorkspace(NamedTuple):
     step: np.ndarray      # integrate's six state vectors (iterate, f, residual, a, predictor, ydot)
     pose_sparse: np.ndarray  # [0] = 1 when every body's Ppi and T have the pose-rate structure
     fsel: np.ndarray      # per family (codegen's order): 1 when a sensor reads one of its outputs
+    trot: np.ndarray      # (nb, 5) each body's turn since the Jacobian, and whether it turned (transport)
     # tracked scalar laws (CompiledModel.tangents; none when off): the Newton matrix follows their
     # slopes between Jacobians by a rank-m update (kernels.tangent_*; docs/architecture.md)
     tg: np.ndarray        # (m, 7) state s, outputs q, q', dF/dq, dF/dq', the element's row, its force offset
@@ -505,15 +506,9 @@ def record_quaternions(y, nb, qJ):
 
 
 @njit(cache=True)
-def transport(r, y, nb, qJ, back):
-    """Carry a Newton residual (back=False) into the coordinates of the bodies' orientations at the
-    Jacobian, or a Newton step (back=True) from them to the present ones.
-
-    A body that has turned by s since the Jacobian (q = qJ s) has its quaternion and body-axis
-    angular velocity rows and columns of G turned with it: G(y) = P G(yJ) P^-1, P taking dq to
-    dq s and w to Rot(s)^T w. Exact for a wheel spinning about its axis (forces depend on the axis
-    only), where the stale G would otherwise slow Newton from 2 to 4-5 iterations within a few
-    degrees of spin; near identity for bodies that barely turn."""
+def transport_rotations(y, nb, qJ, S):
+    """Each body's turn s since the Jacobian (q = qJ s), normalised, into S[b, :4], and S[b, 4] = 1
+    where it has turned at all: computed once a Newton iteration for both ``transport`` calls."""
     for b in range(nb):
         o = 13 * b
         a0, a1, a2, a3 = qJ[b, 0], -qJ[b, 1], -qJ[b, 2], -qJ[b, 3]
@@ -524,8 +519,26 @@ def transport(r, y, nb, qJ, back):
         s3 = a0 * c3 + a1 * c2 - a2 * c1 + a3 * c0
         nrm = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3)
         s0, s1, s2, s3 = s0 / nrm, s1 / nrm, s2 / nrm, s3 / nrm
-        if s1 * s1 + s2 * s2 + s3 * s3 < 1e-14:
+        S[b, 0], S[b, 1], S[b, 2], S[b, 3] = s0, s1, s2, s3
+        S[b, 4] = 0.0 if s1 * s1 + s2 * s2 + s3 * s3 < 1e-14 else 1.0
+
+
+@njit(cache=True)
+def transport(r, nb, S, back):
+    """Carry a Newton residual (back=False) into the coordinates of the bodies' orientations at the
+    Jacobian, or a Newton step (back=True) from them to the present ones (the turns S from
+    ``transport_rotations``).
+
+    A body that has turned by s since the Jacobian (q = qJ s) has its quaternion and body-axis
+    angular velocity rows and columns of G turned with it: G(y) = P G(yJ) P^-1, P taking dq to
+    dq s and w to Rot(s)^T w. Exact for a wheel spinning about its axis (forces depend on the axis
+    only), where the stale G would otherwise slow Newton from 2 to 4-5 iterations within a few
+    degrees of spin; near identity for bodies that barely turn."""
+    for b in range(nb):
+        if S[b, 4] == 0.0:
             continue
+        o = 13 * b
+        s0, s1, s2, s3 = S[b, 0], S[b, 1], S[b, 2], S[b, 3]
         if not back:                      # residual: r_q s^-1, r_w -> Rot(s) r_w
             s1, s2, s3 = -s1, -s2, -s3
         # quaternion part times s (right multiplication)

@@ -251,7 +251,7 @@ def newton_workspace(cm: CompiledModel, local: bool = False, tangents: bool = Tr
         LUl=np.zeros((max(len(lati), 1), 6, 6)), LUu=np.zeros((max(len(lati), 1), 6, 6)),
         **massless_workspace(cm.M.bodies, nb, cm.n), wa=np.zeros(max(7 * nb, 1)), wrt=np.zeros(max(nV, 1)),
         wbz=np.zeros(mmax), step=np.zeros((6, cm.n)), pose_sparse=np.zeros(1, dtype=np.int64),
-        fsel=sensed_families(cm),
+        fsel=sensed_families(cm), trot=np.zeros((max(nb, 1), 5)),
         **_tangent_workspace(cm, tangents))
 
 
