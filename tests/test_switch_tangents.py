@@ -1,4 +1,4 @@
-"""Switching laws in the Newton matrix (kernels.tangent_*): the rack-and-pinion mesh's slopes, the
+"""Switching laws in the Newton matrix (tangents.tangent_*): the rack-and-pinion mesh's slopes, the
 rank-one update of the factorised matrix, and a run with and without it."""
 
 import numpy as np

@@ -23,7 +23,8 @@ from judder.elements.registry import families
 from judder.io import atomic_write
 
 _PKG = Path(judder.__file__).parent
-_TEMPLATES = [_PKG / "solve" / "newton.py", _PKG / "solve" / "kernels.py"]   # appended in this order
+_TEMPLATES = [_PKG / "solve" / "newton.py", _PKG / "solve" / "tangents.py",
+              _PKG / "solve" / "kernels.py"]   # appended in this order
 _MARK = "# --- BEGIN KERNELS ---"
 
 
@@ -97,6 +98,7 @@ def _kernel_modules() -> list[str]:
     mods = ["judder.mbs.arrays", "judder.mbs.bodies", "judder.mbs.signals", "judder.mbs.borrow",
             "judder.elements.registry",
             "judder.solve.newton",
+            "judder.solve.tangents",
             "judder.solve.kernels"]
     return mods + [f.kernel.__module__ for f in families().values()]
 

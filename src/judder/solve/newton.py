@@ -57,7 +57,7 @@ class NewtonWorkspace(NamedTuple):
     fsel: np.ndarray      # per family (codegen's order): 1 when a sensor reads one of its outputs
     trot: np.ndarray      # (nb, 5) each body's turn since the Jacobian, and whether it turned (transport)
     # tracked scalar laws (CompiledModel.tangents; none when off): the Newton matrix follows their
-    # slopes between Jacobians by a rank-m update (kernels.tangent_*; docs/architecture.md)
+    # slopes between Jacobians by a rank-m update (tangents.tangent_*; docs/architecture.md)
     tg: np.ndarray        # (m, 7) state s, outputs q, q', dF/dq, dF/dq', the element's row, its force offset
     tgB: np.ndarray       # (m, n) d ydot / dF at the last full Jacobian
     tgU: np.ndarray       # (m, n) G^-1 B after each factorisation
