@@ -11,6 +11,7 @@ editing a report, a maneuver or the command line does not recompile anything.
 from __future__ import annotations
 
 import ast
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -229,41 +230,38 @@ def _numba_setup() -> None:
         pass
 
 
-class _blas_check_from_files:
+@contextlib.contextmanager
+def _blas_check_from_files():
     """Numba's arraymath, imported by that set-up, asks once whether BLAS is there by importing
     scipy.linalg (0.15-0.2 s a process; judder's compiled code calls no BLAS). While the set-up runs,
     that first question is answered from the installed files (scipy's cython_blas extension);
     every later call, as when Numba compiles an np.dot, is Numba's own check."""
-
-    def __enter__(self):
-        import sys
-        self.linalg = None
-        if "numba.np.arraymath" in sys.modules:
-            return self
+    linalg = None
+    if "numba.np.arraymath" not in sys.modules:
         try:
             import numba.np.linalg as linalg
             spec = importlib.util.find_spec("scipy")
             root = Path(spec.origin).parent / "linalg" if spec and spec.origin else None
             if root is None or not any(root.glob("cython_blas*")):
-                return self             # not installed: Numba's own check says so
+                linalg = None           # not installed: Numba's own check says so
         except (ImportError, AttributeError, ValueError):
-            return self
-        real = linalg.ensure_blas
-        asked = []
+            linalg = None
+    if linalg is None:
+        yield
+        return
+    real = linalg.ensure_blas
+    asked = []
 
-        def ensure_blas():
-            if asked:
-                return real()
-            asked.append(True)
+    def ensure_blas():
+        if asked:
+            return real()
+        asked.append(True)
 
-        self.linalg, self.real = linalg, real
-        linalg.ensure_blas = ensure_blas   # bound by arraymath as it is imported
-        return self
-
-    def __exit__(self, *exc):
-        if self.linalg is not None:
-            self.linalg.ensure_blas = self.real
-        return False
+    linalg.ensure_blas = ensure_blas       # bound by arraymath as it is imported
+    try:
+        yield
+    finally:
+        linalg.ensure_blas = real
 
 
 PRUNE_AFTER_S = 30 * 86400
