@@ -19,7 +19,7 @@ def test_bench_start_reports_every_figure(monkeypatch, no_pyc):
         monkeypatch.setenv("PYTHONPYCACHEPREFIX", "/nonexistent-judder-test")   # writes nothing into src/
     r = bench_start(repeats=1)
     assert set(r["targets_s"]) == set(FIGURES)
-    for k in FIGURES + ("numba_floor_s",):
+    for k in FIGURES + ("numba_floor_s", "first_step_jit_s"):
         assert 0 < r[k] < math.inf, k
     assert r["dont_write_bytecode"] is bool(no_pyc)
     if no_pyc:
@@ -47,6 +47,8 @@ def test_a_cached_first_step_imports_no_scipy_linalg_and_blas_still_compiles():
             "import numpy as np\nfrom numba import njit\n"
             "f = njit(lambda a, b: np.dot(a, b))\nprint(f(np.eye(3) * 2.0, np.ones(3)).sum())\n"
             "print('linalg' if 'scipy.linalg' in sys.modules else 'none')\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    import os
+    env = {**os.environ, "JUDDER_AOT": "0"}     # Numba's cache, not the ahead-of-time build
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split() == ["none", "6.0", "linalg"], out.stdout

@@ -226,7 +226,9 @@ def bench_start(repeats: int = 3) -> dict:
     """Wall seconds of whole processes, the best of ``repeats`` (issue 19's figures): ``judder
     --help``, ``judder validate`` of the default car, and a Python process from launch to the first
     steps of the cached quarter car (import, load, compile from the cache, integrate); beside them
-    ``numba_floor_s``, a process loading one cached trivial Numba function. Compiled code is warmed
+    ``first_step_jit_s``, the first steps through Numba's cache instead of the ahead-of-time build
+    (``aot_build``: whether there is one, judder.mbs.aot), and ``numba_floor_s``, a process loading
+    one cached trivial Numba function. Compiled code is warmed
     first, so this measures a cached start, not a compile. Where ``PYTHONDONTWRITEBYTECODE`` is set
     (every process then compiles judder's sources, 0.05-0.15 s), ``with_bytecode`` repeats the three
     with ``.pyc`` files in a private folder, as an installed package (pip writes them) runs."""
@@ -255,10 +257,14 @@ def bench_start(repeats: int = 3) -> dict:
 
     run(cmds["first_step_small_model_s"])       # warm the cache
 
+    from judder.mbs import aot
+    aot._state.clear()
     out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
-                 "repeats": repeats, "dont_write_bytecode": no_pyc}
+                 "repeats": repeats, "dont_write_bytecode": no_pyc, "aot_build": aot.up_to_date() and aot.enabled()}
     for name, cmd in cmds.items():
         out[name] = best(cmd)
+    # the same first step through Numba's cache (no ahead-of-time build: judder.mbs.aot)
+    out["first_step_jit_s"] = best(cmds["first_step_small_model_s"], env={**os.environ, "JUDDER_AOT": "0"})
     with tempfile.TemporaryDirectory(prefix="judder-bench-start-") as tmp:
         script = Path(tmp) / "numba_floor.py"
         script.write_text(_NUMBA_FLOOR)
@@ -625,6 +631,8 @@ def register(app: typer.Typer) -> None:
         tg, pyc = res["targets_s"], res.get("with_bytecode")
         lines = [f"{k[:-2]:26s} {res[k]:6.2f} s (target {tg[k]:.1f} s)"
                  + (f", {pyc[k]:.2f} s with .pyc files" if pyc else "") for k in tg]
+        lines.append(f"{'first_step, Numba cache':26s} {res['first_step_jit_s']:6.2f} s (JUDDER_AOT=0; "
+                     f"ahead-of-time build {'used above' if res['aot_build'] else 'absent: run judder compile'})")
         lines.append(f"{'numba_floor (one cached fn)':26s} {res['numba_floor_s']:6.2f} s")
         emit(res, as_json, "\n".join(lines))
 

@@ -15,6 +15,7 @@ import numpy as np
 from judder.elements.base import N_COMMON, N_KIN, PackContext
 from judder.elements.registry import families, family_of
 from judder.errors import ModelError
+from judder.mbs import aot
 from judder.mbs.arrays import JacobianGroups, ModelArrays
 from judder.mbs.bodies import NBP, NBS, massless_row
 from judder.mbs.codegen import compiled_module
@@ -102,6 +103,14 @@ class CompiledModel:
     def code(self):
         return compiled_module()
 
+    def entry(self, name: str, args: tuple):
+        """Entry point ``name`` of the compiled code for ``args``: the ahead-of-time build's when
+        it was built for their types (no Numba in the process), else the JIT's (judder.mbs.aot)."""
+        return aot.entry(name, args) or getattr(self.code, name)
+
+    def _call(self, name: str, *args):
+        return self.entry(name, args)(*args)
+
     def work(self) -> tuple:
         """Fresh work arrays (kin, F, eout, loc, u) for one thread of evaluation. ``loc``: the step
         context of local integration (loc[0] = beta, 0 off; loc[1 + i] = a_i), off here."""
@@ -111,8 +120,8 @@ class CompiledModel:
     def f(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
         """dy/dt at (t, y) with the inputs' signals plus an optional offset ``du``."""
         out = np.empty(self.n)
-        self.code.f_eval(float(t), np.ascontiguousarray(y, dtype=float), self.M, W or self.work(),
-                         np.zeros(0) if du is None else np.asarray(du, float), out)
+        self._call("f_eval", float(t), np.ascontiguousarray(y, dtype=float), self.M, W or self.work(),
+                   np.zeros(0) if du is None else np.asarray(du, float), out)
         return out
 
     def jacobian(self, t: float, y: np.ndarray, W=None) -> np.ndarray:
@@ -120,18 +129,17 @@ class CompiledModel:
         W = W or self.work()
         du = np.zeros(0)
         f0 = np.empty(self.n)
-        self.code.f_eval(float(t), y, self.M, W, du, f0)
+        self._call("f_eval", float(t), y, self.M, W, du, f0)
         J = np.zeros((self.n, self.n))      # zeros outside the pattern (kernels.jacobian)
-        self.code.jacobian(float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr, self.ridx,
-                           self.JG, J)
+        self._call("jacobian", float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr,
+                   self.ridx, self.JG, J)
         return J
 
     def sensors(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
         out = np.empty(len(self.channel_names))
         ydot = np.empty(self.n)
-        self.code.sensors_eval(float(t), np.ascontiguousarray(y, float), self.M, W or self.work(),
-                               np.zeros(0) if du is None else np.asarray(du, float), ydot, self.chi,
-                               self.chf, out)
+        self._call("sensors_eval", float(t), np.ascontiguousarray(y, float), self.M, W or self.work(),
+                   np.zeros(0) if du is None else np.asarray(du, float), ydot, self.chi, self.chf, out)
         return out
 
     def element_outputs(self, t: float, y: np.ndarray, W=None) -> np.ndarray:

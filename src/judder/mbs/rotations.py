@@ -60,8 +60,10 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
 
 
 def quat_matrix(q) -> np.ndarray:
+    """R(q) for Python callers: the kernel's own Python function, the same IEEE operations in the
+    same order as its compiled code (no fast-math), so a run's set-up does not load Numba for it."""
     R = np.empty((3, 3))
-    quat_to_matrix(q[0], q[1], q[2], q[3], R)
+    quat_to_matrix.py_func(float(q[0]), float(q[1]), float(q[2]), float(q[3]), R)
     return R
 
 

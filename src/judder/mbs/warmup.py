@@ -22,7 +22,7 @@ import sys
 import tempfile
 import time
 
-ENTRY_POINTS = ("f_eval", "jacobian", "integrate", "sensors_eval")
+from judder.mbs.aot import ENTRIES as ENTRY_POINTS  # what the runs call from Python
 
 
 def up_to_date() -> bool:
@@ -123,9 +123,15 @@ def compile_all(jobs: int | None = None, say=None) -> dict:
     Returns what was done and how long it took."""
     from judder.mbs.codegen import cache_dir
     say = say or (lambda msg: print(msg, file=sys.stderr))
+    from judder.mbs import aot
     t0 = time.perf_counter()
     if up_to_date():
-        return {"compiled": False, "wall_s": time.perf_counter() - t0, "jobs": 0}
+        built = False
+        if not aot.up_to_date():         # the JIT's code is cached: the build only needs the types
+            with aot.recording() as types:
+                _main_workload()
+            built = aot.build(types, say)
+        return {"compiled": False, "aot_built": built, "wall_s": time.perf_counter() - t0, "jobs": 0}
     cores = os.cpu_count() or 1
     jobs = max(1, min(jobs, cores) if jobs else cores)     # more processes than cores only compete
     n_helpers = jobs - 1
@@ -137,7 +143,8 @@ def compile_all(jobs: int | None = None, say=None) -> dict:
     procs = [subprocess.Popen([sys.executable, "-m", "judder.mbs.warmup", "--helper", str(k), str(n_helpers)],
                               env=env, stdout=subprocess.DEVNULL, stderr=logs[k]) for k in range(n_helpers)]
     try:
-        _main_workload()
+        with aot.recording() as types:
+            _main_workload()
     except BaseException:       # interrupted or failed: the helpers stop with it, nothing is half-written
         for p in procs:         # (Numba writes each cache file under a temporary name, then renames it)
             p.kill()
@@ -159,9 +166,10 @@ def compile_all(jobs: int | None = None, say=None) -> dict:
             log.close()
     for msg in failed:       # a helper only saves time: its failure is reported, never fatal
         say(f"judder: a compile helper stopped ({msg[0]}); this process compiled the rest")
+    built = aot.build(types, say) if not aot.up_to_date() else False
     wall = time.perf_counter() - t0
     say(f"judder: compiled in {wall:.0f} s")
-    return {"compiled": True, "wall_s": wall, "jobs": jobs, "helpers_failed": len(failed)}
+    return {"compiled": True, "aot_built": built, "wall_s": wall, "jobs": jobs, "helpers_failed": len(failed)}
 
 
 def register(app) -> None:
@@ -176,7 +184,7 @@ def register(app) -> None:
         if jobs < 0:
             raise ModelError(f"must be 0 (one per core) or more, got {jobs}", field="--jobs")
         r = compile_all(jobs or None)
-        if not r["compiled"]:
+        if not r["compiled"] and not r["aot_built"]:
             print("judder: the compiled code is up to date", file=sys.stderr)
 
 

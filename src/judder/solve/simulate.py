@@ -387,7 +387,6 @@ def elimination_order(adj: list[set[int]]) -> tuple[list[int], list[list[int]]]:
 
 def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, store_states, progress,
                controller=None, control_log=None):
-    code = cm.code
     n = cm.n
     W = cm.work()
     M = cm.M
@@ -424,8 +423,10 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
                              f"{dt_out} s", field="controller.dt")
     # first call compiles or loads the cached loop; kept out of the timed run
     tc = _time.perf_counter()
-    code.integrate(float(ts[0]), yn, ynm1, yold, hist, J, NW, ts[:0], h, order, M, W, cm.typ, cm.sc, cptr,
-                   cidx, cm.rptr, cm.ridx, JG, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
+    first = (float(ts[0]), yn, ynm1, yold, hist, J, NW, ts[:0], h, order, M, W, cm.typ, cm.sc, cptr, cidx,
+             cm.rptr, cm.ridx, JG, cm.chi, cm.chf, iopt, fopt, out[:0], Y, stats)
+    integrate = cm.entry("integrate", first)      # the chunks below pass arrays of the same types
+    integrate(*first)
     compile_s = _time.perf_counter() - tc
     wall0 = _time.perf_counter()
     bar = _progress_bar(progress)
@@ -441,9 +442,8 @@ def _run_fixed(cm: CompiledModel, ts, h, order, y_start, opt: SolverOptions, sto
             if controller is not None:
                 _apply_control(cm, M, controller(t, yn, cm), t, control_log)
             Yc = Y[k:k1] if store_states else Y
-            t = code.integrate(t, yn, ynm1, yold, hist, J, NW, ts[k:k1], h, order, M, W, cm.typ, cm.sc,
-                               cptr, cidx, cm.rptr, cm.ridx, JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc,
-                               stats)
+            t = integrate(t, yn, ynm1, yold, hist, J, NW, ts[k:k1], h, order, M, W, cm.typ, cm.sc, cptr,
+                          cidx, cm.rptr, cm.ridx, JG, cm.chi, cm.chf, iopt, fopt, out[k:k1], Yc, stats)
             if stats[ST_STATUS] != 0:
                 worst = int(stats[ST_WORST])
                 elem = cm.culprit(t + h, Yc[-1], worst)   # forces just after the last good state

@@ -1,0 +1,232 @@
+"""The runs' entry points compiled ahead of time into an extension module (issue 19).
+
+A process that loads Numba's cache pays Numba's start (its import, its typing and lowering
+registries, the cached code's bitcode) before its first step: 0.5-0.6 s on a 2-core machine,
+more than the whole start-up target. ``judder compile`` therefore also builds the entry points
+that the runs call from Python (``ENTRIES``) with Numba's ahead-of-time compiler (``numba.pycc``)
+into one extension module per generated module, for this machine's CPU (as the JIT compiles), under
+``<cache>/aot/``. It links the same kernels the JIT compiled, so the numbers are the same to the
+bit (tests/test_aot.py). A run calls it when it exists and was built for the run's argument types
+(``entry``), and otherwise the JIT's dispatcher, which imports Numba then; nothing but speed
+depends on it. ``JUDDER_AOT=0`` turns it off.
+
+The module's file name is a key of the generated module's name (which covers judder's compiled
+sources), the CPU, and the Python, NumPy and Numba versions, so a change of any loads nothing
+stale. Beside it a manifest lists each function's argument types as ``fingerprint`` gives them and
+the module's hash, written after the module: a module without its manifest, or whose bytes differ
+from the hash, is not loaded but removed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib.util
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+ENTRIES = ("integrate", "f_eval", "jacobian", "sensors_eval")
+FORMAT = 1                       # what this file builds; a change of it makes new names
+
+
+def enabled() -> bool:
+    return os.environ.get("JUDDER_AOT", "1").strip().lower() not in ("0", "off", "no", "false")
+
+
+def fingerprint(x) -> str:
+    """The type Numba gives ``x`` as an argument, in the terms that decide it: an array's dtype,
+    dimensions, layout, whether it is writeable and aligned; a tuple's class and items; a scalar's
+    Python type (so a NumPy scalar is not a float)."""
+    import numpy as np
+    if isinstance(x, np.ndarray):
+        f = x.flags
+        layout = "C" if f.c_contiguous else "F" if f.f_contiguous else "A"
+        return f"{x.dtype.str}/{x.ndim}{layout}{'' if f.writeable else 'r'}{'' if f.aligned else 'u'}"
+    if isinstance(x, tuple):
+        cls = type(x)
+        return f"{cls.__module__}.{cls.__qualname__}({','.join(fingerprint(v) for v in x)})"
+    if type(x) is int and not -(2 ** 63) <= x < 2 ** 63:
+        return "bigint"
+    return f"{type(x).__module__}.{type(x).__qualname__}"
+
+
+def _cpu() -> str:
+    """What the CPU can run: its model and feature flags (Linux), else what platform says."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            want = {}
+            for line in f:
+                k, _, v = line.partition(":")
+                k = k.strip()
+                if k in ("model name", "flags", "Features", "CPU part") and k not in want:
+                    want[k] = v.strip()
+                if not line.strip() and want:        # the first processor's block is enough
+                    break
+        if want:
+            return repr(sorted(want.items()))
+    except OSError:
+        pass
+    return f"{platform.machine()} {platform.processor()}"
+
+
+def _numba_version() -> str:
+    """Numba's version without importing Numba (0.2 s): the text of its ``_version.py``."""
+    spec = importlib.util.find_spec("numba")
+    if spec is None or not spec.origin:
+        return "none"
+    try:
+        return (Path(spec.origin).parent / "_version.py").read_text(encoding="utf-8")
+    except OSError:
+        return spec.origin
+
+
+def build_name(gen_name: str) -> str:
+    """The extension module's name for generated module ``gen_name`` on this machine."""
+    import numpy as np
+    what = repr((FORMAT, gen_name, _cpu(), sys.version, sys.implementation.cache_tag, np.__version__,
+                 _numba_version()))
+    return "judder_aot_" + hashlib.sha256(what.encode()).hexdigest()[:16]
+
+
+def folder() -> Path:
+    from judder.mbs.codegen import cache_dir
+    return cache_dir() / "aot"
+
+
+_state: dict = {}                # this process's build: module, manifest (or None when there is none)
+_recording: dict | None = None   # name -> Numba argument types, while ``build`` records a workload
+
+
+def _load():
+    if "mod" in _state:
+        return _state["mod"], _state["manifest"]
+    mod = manifest = None
+    if enabled():
+        from judder.mbs.codegen import module_name
+        name = build_name(module_name())
+        so, man = folder() / f"{name}.so", folder() / f"{name}.json"
+        if man.exists():
+            try:
+                manifest = json.loads(man.read_text(encoding="utf-8"))
+                # a damaged library would crash the process as it loads (a bus error), not raise:
+                # its hash is checked first (3 ms)
+                if hashlib.sha256(so.read_bytes()).hexdigest() != manifest["sha256"]:
+                    raise ImportError("its contents are not what was built")
+                spec = importlib.util.spec_from_file_location(name, so)
+                mod = importlib.util.module_from_spec(spec)
+                spec.loader.exec_module(mod)
+                if any(not hasattr(mod, e) for e in manifest["entries"]):
+                    raise ImportError("an entry point is missing")
+                if time.time() - man.stat().st_mtime > 86400:
+                    os.utime(man)          # last used: prune() removes builds unused for a month
+            except (OSError, ImportError, ValueError, KeyError, TypeError) as exc:
+                print(f"judder: the ahead-of-time build {so} could not be loaded ({exc}); it was removed, "
+                      "this run uses Numba's cache and `judder compile` builds it again", file=sys.stderr)
+                for p in (man, so):
+                    try:
+                        p.unlink(missing_ok=True)
+                    except OSError:
+                        pass
+                mod = manifest = None
+    _state.update(mod=mod, manifest=manifest)
+    return mod, manifest
+
+
+def entry(name: str, args: tuple):
+    """The ahead-of-time build's ``name`` when there is one for the types of ``args``, else None
+    (the caller then calls the JIT's dispatcher)."""
+    if _recording is not None and name not in _recording:
+        from numba import typeof
+        _recording[name] = (tuple(typeof(a) for a in args), fingerprint(args))
+    mod, manifest = _load()
+    if mod is None or manifest["entries"].get(name) != fingerprint(args):
+        return None
+    return getattr(mod, name)
+
+
+def up_to_date() -> bool:
+    """Whether this version has a build (or cannot have one: turned off)."""
+    return not enabled() or _load()[0] is not None
+
+
+@contextlib.contextmanager
+def recording():
+    """Within: each entry point's first call records its arguments' types (a dict, given)."""
+    global _recording
+    import numba  # noqa: F401 - the recorded types are Numba's
+    _recording = {}
+    try:
+        yield _recording
+    finally:
+        _recording = None
+
+
+def build(types: dict, say=None) -> bool:
+    """Build ``ENTRIES`` with ``numba.pycc`` for the argument types ``recording`` gave into the
+    cache. Returns whether it built; a machine without a C compiler (or anything else the build
+    lacks) gets one line saying so, and the runs use Numba's cache as before."""
+    import tempfile
+    import warnings
+
+    from judder.io import atomic_write
+    from judder.mbs.codegen import compiled_module, module_name
+    say = say or (lambda msg: print(msg, file=sys.stderr))
+    if not enabled():
+        return False
+    missing = [e for e in ENTRIES if e not in types]
+    if missing:
+        raise RuntimeError(f"the recorded workload did not call {', '.join(missing)}")
+    code = compiled_module()
+    name = build_name(module_name())
+    out = folder()
+    t0 = time.perf_counter()
+    say("judder: building the runs' entry points ahead of time (about 20 s; a cached run then starts "
+        "without Numba)")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")          # pycc is pending deprecation: nothing to act on
+            from numba.pycc import CC
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix=".build-", dir=out) as tmp:
+            cc = CC(name, source_module=code)
+            cc.output_dir = tmp
+            cc.output_file = f"{name}.so"
+            cc.target_cpu = "host"                   # the JIT's code is this CPU's: the same here
+            for e in ENTRIES:
+                disp = getattr(code, e)
+                sig = types[e][0]
+                cres = disp.overloads.get(sig)
+                if cres is None:
+                    disp.compile(sig)
+                    cres = disp.overloads[sig]
+                cc.export(e, cres.signature)(disp.py_func)
+            cc.compile()
+            lib = (Path(tmp) / f"{name}.so").read_bytes()
+        with atomic_write(out / f"{name}.so") as t:
+            t.write_bytes(lib)
+        manifest = {"generated_module": module_name(), "entries": {e: types[e][1] for e in ENTRIES},
+                    "sha256": hashlib.sha256(lib).hexdigest()}
+        with atomic_write(out / f"{name}.json") as t:
+            t.write_text(json.dumps(manifest, indent=1), encoding="utf-8")
+    except Exception as exc:     # noqa: BLE001 - any failure of an optional build is reported, not fatal
+        say(f"judder: no ahead-of-time build ({type(exc).__name__}: {str(exc).strip()[:300]}); runs load "
+            "Numba's cache (about 0.5 s more a process)")
+        return False
+    _state.clear()
+    say(f"judder: ahead-of-time build done in {time.perf_counter() - t0:.0f} s")
+    prune(name)
+    return True
+
+
+def prune(keep: str) -> None:
+    """Remove the builds other than ``keep`` that no process has loaded for a month."""
+    from judder.mbs.codegen import PRUNE_AFTER_S
+    now = time.time()
+    for p in folder().glob("judder_aot_*.json"):
+        if p.stem != keep and now - p.stat().st_mtime > PRUNE_AFTER_S:
+            for f in (p, p.with_suffix(".so")):
+                f.unlink(missing_ok=True)

@@ -1,0 +1,180 @@
+"""The runs' entry points built ahead of time (judder.mbs.aot, issue 19): the same numbers to the bit
+as the JIT's code, no Numba in a cached run, the JIT whenever the types differ or the build is
+damaged or cannot be made."""
+
+import collections
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from judder.mbs import aot
+
+Pair = collections.namedtuple("Pair", "a b")
+Other = collections.namedtuple("Other", "a b")
+
+
+def _samples():
+    a = np.zeros((4, 3))
+    ro = np.zeros(3)
+    ro.flags.writeable = False
+    return [1.0, 2, True, np.float64(1.0), np.zeros(3), np.zeros(0), np.zeros(3, dtype=np.int64),
+            np.zeros(3, dtype=np.float32), a, np.asfortranarray(a), a[:, 1], a[1:3], a[::2], a.T, ro,
+            np.zeros((2, 2, 2)), Pair(np.zeros(2), np.zeros(2)), Pair(np.zeros(2), np.zeros(2, np.int64)),
+            Other(np.zeros(2), np.zeros(2)), (np.zeros(2), np.zeros(2)), (np.zeros(2), 1.0), ()]
+
+
+def test_equal_fingerprints_mean_equal_numba_types():
+    """The check that guards the build's fixed signatures: two arguments with one fingerprint get
+    one Numba type (else the build would read an array as another), and the kinds that change the
+    type (dtype, dimensions, layout, read-only, tuple class or items) change the fingerprint."""
+    from numba import typeof
+    s = _samples()
+    fp = [aot.fingerprint(x) for x in s]
+    ty = [typeof(x) for x in s]
+    for i in range(len(s)):
+        for j in range(len(s)):
+            if fp[i] == fp[j]:
+                assert ty[i] == ty[j], (s[i], s[j])
+    # and one Numba type has one fingerprint but for a float and a NumPy float (the build takes floats)
+    split = {(i, j) for i in range(len(s)) for j in range(len(s)) if ty[i] == ty[j] and fp[i] != fp[j]}
+    assert split == {(0, 3), (3, 0)}
+    assert len(set(ty)) > 12          # the samples do differ
+
+
+def _ensure_build():
+    if not aot.up_to_date():
+        from judder.mbs.warmup import compile_all
+        compile_all()
+    aot._state.clear()
+    assert aot.up_to_date(), "no ahead-of-time build (see judder compile's message)"
+
+
+_RUN = """
+import hashlib, json, sys
+import numpy as np
+from judder.maneuvers.base import run_maneuver
+from judder.maneuvers.judder_braking import judder_braking
+run = run_maneuver(judder_braking(speed_end="179 km/h"), None, progress=False)
+cm = run.cm
+h = hashlib.sha256()
+for k in sorted(run.result.channels):
+    h.update(np.ascontiguousarray(run.result.channels[k]).tobytes())
+y = cm.y0 + 1e-4
+for a in (cm.f(0.01, y), cm.jacobian(0.01, y), cm.sensors(0.01, y)):
+    h.update(a.tobytes())
+print(json.dumps({"hash": h.hexdigest(), "numba": "numba" in sys.modules,
+                  "steps": run.result.metadata["stats"]["steps"]}))
+"""
+
+
+def _run(aot_on: bool) -> dict:
+    env = {**os.environ, "JUDDER_AOT": "1" if aot_on else "0"}
+    r = subprocess.run([sys.executable, "-c", _RUN], capture_output=True, text=True, env=env, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_a_cached_run_with_the_build_loads_no_numba_and_gives_the_jit_numbers_to_the_bit():
+    """A short judder run of the default car (statics, pre-roll, the loop: every entry point) and
+    the car's rates, Jacobian and sensors at a nudged state: bit-identical with the build and with
+    Numba's JIT, and only the latter imports Numba."""
+    _ensure_build()
+    with_build, jit = _run(True), _run(False)
+    assert with_build["hash"] == jit["hash"] and with_build["steps"] == jit["steps"] > 100
+    assert not with_build["numba"] and jit["numba"]
+
+
+def test_other_argument_types_go_to_the_jit():
+    from judder.mbs.compile import compile_model
+    from judder.model.examples import example_path
+    from judder.model.load import load_model
+    _ensure_build()
+    cm = compile_model(load_model(example_path("quarter_car")))
+    W = cm.work()
+    args = (0.0, cm.y0.copy(), cm.M, W, np.zeros(0), np.empty(cm.n))
+    assert aot.entry("f_eval", args) is not None
+    for bad in ((0.0, cm.y0.astype(np.float32)) + args[2:],          # another dtype
+                (0.0, np.tile(cm.y0, (2, 1))[:, 0]) + args[2:],       # not contiguous
+                (np.float64(0.0),) + args[1:],                        # another scalar type
+                args[:3] + (W[:4],) + args[4:]):                       # another tuple
+        assert aot.entry("f_eval", bad) is None
+    assert aot.entry("f_eval", args[:-1]) is None                     # another arity
+
+
+@pytest.mark.parametrize("damage", ["truncated", "no module", "bad manifest"])
+def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypatch, capsys, damage):
+    from judder.mbs.codegen import module_name
+    _ensure_build()
+    name = aot.build_name(module_name())
+    so, man = aot.folder() / f"{name}.so", aot.folder() / f"{name}.json"
+    (tmp_path / so.name).write_bytes(so.read_bytes()[:4096] if damage == "truncated" else b"")
+    (tmp_path / man.name).write_text("{" if damage == "bad manifest" else man.read_text())
+    if damage == "no module":
+        (tmp_path / so.name).unlink()
+    monkeypatch.setattr(aot, "folder", lambda: tmp_path)
+    aot._state.clear()
+    try:
+        assert aot.entry("integrate", ()) is None
+        err = capsys.readouterr().err
+        assert "could not be loaded" in err and str(tmp_path / so.name) in err and "judder compile" in err
+        assert not any(tmp_path.iterdir())                  # removed: the next judder compile rebuilds
+    finally:
+        aot._state.clear()
+
+
+def test_a_failed_build_says_so_and_leaves_nothing(tmp_path, monkeypatch):
+    """No C compiler (here: the compiler raising) gets one line and no half-written files."""
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import numba.pycc
+
+    class Broken(numba.pycc.CC):
+        def compile(self):
+            raise OSError("no cc here")
+    monkeypatch.setattr(numba.pycc, "CC", Broken)
+    monkeypatch.setattr(aot, "folder", lambda: tmp_path)
+    aot._state.clear()
+    said = []
+    from judder.mbs.compile import compile_model
+    from judder.model.examples import example_path
+    from judder.model.load import load_model
+    from judder.solve.simulate import simulate
+    cm = compile_model(load_model(example_path("quarter_car")))
+    with aot.recording() as types:
+        simulate(cm, t_end=1e-3, step=5e-4, output_rate=1000.0, progress=False)
+        cm.jacobian(0.0, cm.y0)
+        cm.sensors(0.0, cm.y0)
+    try:
+        assert aot.build(types, said.append) is False
+    finally:
+        aot._state.clear()
+    assert "no cc here" in said[-1] and "Numba's cache" in said[-1]
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_build_needs_every_entry_point_recorded():
+    with pytest.raises(RuntimeError, match="did not call integrate"):
+        aot.build({e: None for e in aot.ENTRIES if e != "integrate"})
+
+
+def test_the_key_changes_with_what_the_code_depends_on(monkeypatch):
+    base = aot.build_name("judder_gen_x")
+    assert aot.build_name("judder_gen_y") != base
+    monkeypatch.setattr(aot, "_cpu", lambda: "another cpu")
+    assert aot.build_name("judder_gen_x") != base
+    monkeypatch.setattr(aot, "_numba_version", lambda: "another numba")
+    assert aot.build_name("judder_gen_x") != base
+
+
+def test_turned_off_by_the_environment(monkeypatch):
+    monkeypatch.setenv("JUDDER_AOT", "0")
+    aot._state.clear()
+    try:
+        assert aot.entry("integrate", ()) is None and aot.up_to_date()
+    finally:
+        aot._state.clear()
