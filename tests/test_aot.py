@@ -149,6 +149,9 @@ def test_a_failed_build_says_so_and_leaves_nothing(tmp_path, monkeypatch):
         simulate(cm, t_end=1e-3, step=5e-4, output_rate=1000.0, progress=False)
         cm.jacobian(0.0, cm.y0)
         cm.sensors(0.0, cm.y0)
+        from judder.tire import default_tire_path
+        from judder.tire.rig import tire_eval
+        tire_eval(default_tire_path(), fz=4000.0)
     try:
         assert aot.build(types, said.append) is False
     finally:
@@ -178,3 +181,38 @@ def test_turned_off_by_the_environment(monkeypatch):
         assert aot.entry("integrate", ()) is None and aot.up_to_date()
     finally:
         aot._state.clear()
+
+
+_TIRE = """
+import hashlib, json, sys
+import numpy as np
+from judder.tire import default_tire_path, evaluate, load_tir
+P = load_tir(default_tire_path())
+g = np.meshgrid(np.linspace(0, 9000, 7), np.linspace(-0.3, 0.3, 9), np.linspace(-0.2, 0.2, 9),
+                np.linspace(-0.05, 0.05, 3), indexing="ij")
+r = evaluate(P, g[0], kappa=g[1], alpha=g[2], gamma=g[3], vx=20.0)
+h = hashlib.sha256(b"".join(np.ascontiguousarray(r[k]).tobytes() for k in sorted(r)))
+print(json.dumps({"hash": h.hexdigest(), "numba": "numba" in sys.modules, "n": int(g[0].size)}))
+"""
+
+
+def test_the_magic_formula_of_tire_eval_needs_no_numba_and_gives_the_jit_numbers():
+    """`judder tire eval`'s vectorised Magic Formula from the build: a grid of loads, slips and
+    cambers bit-identical with the JIT's, without importing Numba; and the command itself."""
+    _ensure_build()
+    res = {}
+    for on in (True, False):
+        env = {**os.environ, "JUDDER_AOT": "1" if on else "0"}
+        r = subprocess.run([sys.executable, "-c", _TIRE], capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, r.stderr[-3000:]
+        res[on] = json.loads(r.stdout.strip().splitlines()[-1])
+    assert res[True]["hash"] == res[False]["hash"] and res[True]["n"] == 1701
+    assert not res[True]["numba"] and res[False]["numba"]
+    from judder.tire import default_tire_path
+    probe = ("import sys\nsys.argv = ['judder', 'tire', 'eval', sys.argv[1], '--fz', '4000', '--kappa', '0.05', "
+             "'--json']\nfrom judder.cli import main\ntry:\n    main()\nexcept SystemExit as e:\n"
+             "    assert not e.code\nprint('NUMBA', 'numba' in sys.modules, 'SCIPY', 'scipy' in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", probe, str(default_tire_path())], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert r.stdout.split()[-4:] == ["NUMBA", "False", "SCIPY", "False"], r.stdout[-500:]

@@ -2,9 +2,10 @@
 
 A process that loads Numba's cache pays Numba's start (its import, its typing and lowering
 registries, the cached code's bitcode) before its first step: 0.5-0.6 s on a 2-core machine,
-more than the whole start-up target. ``judder compile`` therefore also builds the entry points
-that the runs call from Python (``ENTRIES``) with Numba's ahead-of-time compiler (``numba.pycc``)
-into one extension module per generated module, for this machine's CPU (as the JIT compiles), under
+more than the whole start-up target. ``judder compile`` therefore also builds the functions the
+runs call from Python (``ENTRIES``: the generated module's entry points and the Magic Formula behind
+``judder tire eval``) with Numba's ahead-of-time compiler (``numba.pycc``) into one extension
+module per generated module, for this machine's CPU (as the JIT compiles), under
 ``<cache>/aot/``. It links the same kernels the JIT compiled, so the numbers are the same to the
 bit (tests/test_aot.py). A run calls it when it exists and was built for the run's argument types
 (``entry``), and otherwise the JIT's dispatcher, which imports Numba then; nothing but speed
@@ -29,7 +30,12 @@ import sys
 import time
 from pathlib import Path
 
-ENTRIES = ("integrate", "f_eval", "jacobian", "sensors_eval")
+# what the runs call from Python: the generated module's entry points (None), and the Magic
+# Formula's vectorised evaluation behind `judder tire eval` (module, function). The build compiles
+# each one's own body with Python's error model; _eval_many's divides nothing, and every callee is
+# linked as the JIT compiled it (the tyre's with NumPy's error model)
+ENTRIES = {"integrate": None, "f_eval": None, "jacobian": None, "sensors_eval": None,
+           "mf_eval_many": ("judder.tire.mf", "_eval_many")}
 FORMAT = 1                       # what this file builds; a change of it makes new names
 
 
@@ -196,8 +202,8 @@ def build(types: dict, say=None) -> bool:
             cc.output_dir = tmp
             cc.output_file = f"{name}.so"
             cc.target_cpu = "host"                   # the JIT's code is this CPU's: the same here
-            for e in ENTRIES:
-                disp = getattr(code, e)
+            for e, where in ENTRIES.items():
+                disp = getattr(code, e) if where is None else getattr(importlib.import_module(where[0]), where[1])
                 sig = types[e][0]
                 cres = disp.overloads.get(sig)
                 if cres is None:

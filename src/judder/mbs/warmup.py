@@ -22,7 +22,7 @@ import sys
 import tempfile
 import time
 
-from judder.mbs.aot import ENTRIES as ENTRY_POINTS  # what the runs call from Python
+ENTRY_POINTS = ("f_eval", "jacobian", "integrate", "sensors_eval")   # what the runs call from Python
 
 
 def up_to_date() -> bool:
@@ -116,6 +116,9 @@ def _main_workload() -> None:
     from judder.maneuvers.judder_braking import judder_braking
     run = run_maneuver(judder_braking(speed_end="179.5 km/h"), None, progress=False)
     run.cm.sensors(0.0, run.cm.y0)      # the sensors from Python (a helper may have done it)
+    from judder.tire import default_tire_path
+    from judder.tire.rig import tire_eval
+    tire_eval(default_tire_path(), fz=4000.0)   # `judder tire eval` (judder.mbs.aot builds it too)
 
 
 def compile_all(jobs: int | None = None, say=None) -> dict:
