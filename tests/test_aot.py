@@ -216,3 +216,21 @@ def test_the_magic_formula_of_tire_eval_needs_no_numba_and_gives_the_jit_numbers
                        timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert r.stdout.split()[-4:] == ["NUMBA", "False", "SCIPY", "False"], r.stdout[-500:]
+
+
+def test_prune_keeps_the_current_and_recent_builds(tmp_path, monkeypatch):
+    import time
+    monkeypatch.setattr(aot, "folder", lambda: tmp_path)
+    old = time.time() - 40 * 86400
+    for stem, t in (("judder_aot_keep", old), ("judder_aot_recent", None), ("judder_aot_old", old)):
+        for suf in (".json", ".so"):
+            (tmp_path / f"{stem}{suf}").write_text("x")
+            if t:
+                os.utime(tmp_path / f"{stem}{suf}", (t, t))
+    (tmp_path / ".build-killed").mkdir()
+    os.utime(tmp_path / ".build-killed", (old, old))
+    (tmp_path / ".build-running").mkdir()
+    aot.prune("judder_aot_keep")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        ".build-running", "judder_aot_keep.json", "judder_aot_keep.so", "judder_aot_recent.json",
+        "judder_aot_recent.so"]

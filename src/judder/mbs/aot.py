@@ -229,10 +229,19 @@ def build(types: dict, say=None) -> bool:
 
 
 def prune(keep: str) -> None:
-    """Remove the builds other than ``keep`` that no process has loaded for a month."""
+    """Remove the builds other than ``keep`` that no process has loaded for a month, and what a
+    killed build left (its folder, a day old)."""
+    import shutil
+
     from judder.mbs.codegen import PRUNE_AFTER_S
     now = time.time()
-    for p in folder().glob("judder_aot_*.json"):
-        if p.stem != keep and now - p.stat().st_mtime > PRUNE_AFTER_S:
-            for f in (p, p.with_suffix(".so")):
-                f.unlink(missing_ok=True)
+    try:
+        for p in folder().glob("judder_aot_*.json"):
+            if p.stem != keep and now - p.stat().st_mtime > PRUNE_AFTER_S:
+                for f in (p, p.with_suffix(".so")):
+                    f.unlink(missing_ok=True)
+        for d in folder().glob(".build-*"):
+            if now - d.stat().st_mtime > 86400:
+                shutil.rmtree(d, ignore_errors=True)
+    except OSError:
+        pass                             # a cache we cannot tidy still works
