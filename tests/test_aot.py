@@ -234,3 +234,21 @@ def test_prune_keeps_the_current_and_recent_builds(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         ".build-running", "judder_aot_keep.json", "judder_aot_keep.so", "judder_aot_recent.json",
         "judder_aot_recent.so"]
+
+
+def test_a_calls_own_arrays_are_not_kept_and_few_tuples_are():
+    """The fingerprints of tuples are kept (their items cannot change), a bounded few; a call's own
+    arguments are not, so a run's state history is freed when the run is."""
+    import gc
+    import weakref
+    big = np.zeros(10 ** 6)
+    ref = weakref.ref(big)
+    inner = (np.zeros(2), np.zeros(3, dtype=np.int64))
+    first = aot.signature((1.0, big, inner))
+    assert aot.signature((1.0, np.zeros(5), (np.zeros(7), np.zeros(1, dtype=np.int64)))) == first
+    del big
+    gc.collect()
+    assert ref() is None
+    for _ in range(100):
+        aot.fingerprint((np.zeros(1),))
+    assert len(aot._memo) <= 16

@@ -30,34 +30,56 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 # what the runs call from Python: the generated module's entry points (None), and the Magic
 # Formula's vectorised evaluation behind `judder tire eval` (module, function). The build compiles
 # each one's own body with Python's error model; _eval_many's divides nothing, and every callee is
 # linked as the JIT compiled it (the tyre's with NumPy's error model)
 ENTRIES = {"integrate": None, "f_eval": None, "jacobian": None, "sensors_eval": None,
            "mf_eval_many": ("judder.tire.mf", "_eval_many")}
-FORMAT = 1                       # what this file builds; a change of it makes new names
+FORMAT = 2                       # what this file builds; a change of it makes new names
 
 
 def enabled() -> bool:
     return os.environ.get("JUDDER_AOT", "1").strip().lower() not in ("0", "off", "no", "false")
 
 
+_memo: dict[int, tuple] = {}    # id -> (tuple, its fingerprint), the last few: see fingerprint
+
+
 def fingerprint(x) -> str:
     """The type Numba gives ``x`` as an argument, in the terms that decide it: an array's dtype,
     dimensions, layout, whether it is writeable and aligned; a tuple's class and items; a scalar's
-    Python type (so a NumPy scalar is not a float)."""
-    import numpy as np
+    Python type (so a NumPy scalar is not a float).
+
+    A tuple's items cannot be replaced, nor an array's dtype, shape or memory, so a tuple's
+    fingerprint is kept while the tuple is (the model's arrays, the work arrays a loop passes
+    again: cm.f costs 14 us, the car's fingerprint 13 us and a kept one 1 us). Only a writeable
+    flag turned off later would escape it, which judder never does."""
     if isinstance(x, np.ndarray):
         f = x.flags
-        layout = "C" if f.c_contiguous else "F" if f.f_contiguous else "A"
-        return f"{x.dtype.str}/{x.ndim}{layout}{'' if f.writeable else 'r'}{'' if f.aligned else 'u'}"
+        return (f"{x.dtype.str}/{x.ndim}{'C' if f.c_contiguous else 'F' if f.f_contiguous else 'A'}"
+                f"{'' if f.writeable else 'r'}{'' if f.aligned else 'u'}")
     if isinstance(x, tuple):
+        hit = _memo.get(id(x))
+        if hit is not None and hit[0] is x:
+            return hit[1]
         cls = type(x)
-        return f"{cls.__module__}.{cls.__qualname__}({','.join(fingerprint(v) for v in x)})"
+        fp = f"{cls.__module__}.{cls.__qualname__}({','.join([fingerprint(v) for v in x])})"
+        if len(_memo) >= 16:             # a few kept alive at most (the id is only safe while it is)
+            _memo.pop(next(iter(_memo)))
+        _memo[id(x)] = (x, fp)
+        return fp
     if type(x) is int and not -(2 ** 63) <= x < 2 ** 63:
         return "bigint"
     return f"{type(x).__module__}.{type(x).__qualname__}"
+
+
+def signature(args: tuple) -> str:
+    """``fingerprint`` of a call's arguments (the argument tuple itself is not kept: it holds the
+    run's arrays)."""
+    return ";".join([fingerprint(a) for a in args])
 
 
 def _cpu() -> str:
@@ -92,7 +114,6 @@ def _numba_version() -> str:
 
 def build_name(gen_name: str) -> str:
     """The extension module's name for generated module ``gen_name`` on this machine."""
-    import numpy as np
     what = repr((FORMAT, gen_name, _cpu(), sys.version, sys.implementation.cache_tag, np.__version__,
                  _numba_version()))
     return "judder_aot_" + hashlib.sha256(what.encode()).hexdigest()[:16]
@@ -147,9 +168,9 @@ def entry(name: str, args: tuple):
     (the caller then calls the JIT's dispatcher)."""
     if _recording is not None and name not in _recording:
         from numba import typeof
-        _recording[name] = (tuple(typeof(a) for a in args), fingerprint(args))
+        _recording[name] = (tuple(typeof(a) for a in args), signature(args))
     mod, manifest = _load()
-    if mod is None or manifest["entries"].get(name) != fingerprint(args):
+    if mod is None or manifest["entries"].get(name) != signature(args):
         return None
     return getattr(mod, name)
 
