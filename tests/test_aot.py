@@ -105,25 +105,39 @@ def test_other_argument_types_go_to_the_jit():
     assert aot.entry("f_eval", args[:-1]) is None                     # another arity
 
 
-@pytest.mark.parametrize("damage", ["truncated", "no module", "bad manifest"])
+@pytest.mark.parametrize("damage", ["truncated", "no library", "bad manifest"])
 def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypatch, capsys, damage):
     from judder.mbs.codegen import module_name
     _ensure_build()
     name = aot.build_name(module_name())
-    so, man = aot.folder() / f"{name}.so", aot.folder() / f"{name}.json"
-    (tmp_path / so.name).write_bytes(so.read_bytes()[:4096] if damage == "truncated" else b"")
+    man = aot.folder() / f"{name}.json"
+    so = aot.folder() / json.loads(man.read_text())["library"]
+    (tmp_path / so.name).write_bytes(so.read_bytes()[:4096])
     (tmp_path / man.name).write_text("{" if damage == "bad manifest" else man.read_text())
-    if damage == "no module":
+    if damage == "no library":
         (tmp_path / so.name).unlink()
     monkeypatch.setattr(aot, "folder", lambda: tmp_path)
     aot._state.clear()
     try:
         assert aot.entry("integrate", ()) is None
         err = capsys.readouterr().err
-        assert "could not be loaded" in err and str(tmp_path / so.name) in err and "judder compile" in err
-        assert not any(tmp_path.iterdir())                  # removed: the next judder compile rebuilds
+        assert "could not be loaded" in err and str(tmp_path) in err and "judder compile" in err
+        left = sorted(p.name for p in tmp_path.iterdir())
+        # removed, so the next judder compile rebuilds (an unreadable manifest names no library)
+        assert left == ([so.name] if damage == "bad manifest" else [])
     finally:
         aot._state.clear()
+
+
+def test_a_build_replaced_while_loading_is_left_alone(tmp_path, monkeypatch):
+    """A process that read a manifest another build has since replaced removes nothing."""
+    man = tmp_path / "judder_aot_x.json"
+    man.write_text("new")
+    (tmp_path / "judder_aot_x.aaaa.so").write_text("old library")
+    aot._remove(man, "old", tmp_path / "judder_aot_x.aaaa.so")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["judder_aot_x.aaaa.so", "judder_aot_x.json"]
+    aot._remove(man, "new", tmp_path / "judder_aot_x.aaaa.so")
+    assert not any(tmp_path.iterdir())
 
 
 def test_a_failed_build_says_so_and_leaves_nothing(tmp_path, monkeypatch):
@@ -223,17 +237,18 @@ def test_prune_keeps_the_current_and_recent_builds(tmp_path, monkeypatch):
     monkeypatch.setattr(aot, "folder", lambda: tmp_path)
     old = time.time() - 40 * 86400
     for stem, t in (("judder_aot_keep", old), ("judder_aot_recent", None), ("judder_aot_old", old)):
-        for suf in (".json", ".so"):
-            (tmp_path / f"{stem}{suf}").write_text("x")
+        (tmp_path / f"{stem}.json").write_text(json.dumps({"library": f"{stem}.h1.so"}))
+        for f in (f"{stem}.json", f"{stem}.h1.so", f"{stem}.h0.so"):    # h0: a replaced build's
+            (tmp_path / f).touch()
             if t:
-                os.utime(tmp_path / f"{stem}{suf}", (t, t))
+                os.utime(tmp_path / f, (t, t))
     (tmp_path / ".build-killed").mkdir()
     os.utime(tmp_path / ".build-killed", (old, old))
     (tmp_path / ".build-running").mkdir()
     aot.prune("judder_aot_keep")
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        ".build-running", "judder_aot_keep.json", "judder_aot_keep.so", "judder_aot_recent.json",
-        "judder_aot_recent.so"]
+        ".build-running", "judder_aot_keep.h1.so", "judder_aot_keep.json", "judder_aot_recent.h0.so",
+        "judder_aot_recent.h1.so", "judder_aot_recent.json"]
 
 
 def test_a_calls_own_arrays_are_not_kept_and_few_tuples_are():

@@ -13,9 +13,10 @@ depends on it. ``JUDDER_AOT=0`` turns it off.
 
 The module's file name is a key of the generated module's name (which covers judder's compiled
 sources), the CPU, and the Python, NumPy and Numba versions, so a change of any loads nothing
-stale. Beside it a manifest lists each function's argument types as ``fingerprint`` gives them and
-the module's hash, written after the module: a module without its manifest, or whose bytes differ
-from the hash, is not loaded but removed.
+stale. The library's own name adds its hash, and a manifest written after it names it, with each
+function's argument types as ``fingerprint`` gives them and the library's SHA-256: a library whose
+bytes differ from the hash is not loaded but removed, and a build replacing another never touches
+a file a process may be loading.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ import numpy as np
 # linked as the JIT compiled it (the tyre's with NumPy's error model)
 ENTRIES = {"integrate": None, "f_eval": None, "jacobian": None, "sensors_eval": None,
            "mf_eval_many": ("judder.tire.mf", "_eval_many")}
-FORMAT = 2                       # what this file builds; a change of it makes new names
+FORMAT = 3                       # what this file builds; a change of it makes new names
 
 
 def enabled() -> bool:
@@ -135,10 +136,14 @@ def _load():
     if enabled():
         from judder.mbs.codegen import module_name
         name = build_name(module_name())
-        so, man = folder() / f"{name}.so", folder() / f"{name}.json"
+        man = folder() / f"{name}.json"
+        so = None
         if man.exists():
+            text = None
             try:
-                manifest = json.loads(man.read_text(encoding="utf-8"))
+                text = man.read_text(encoding="utf-8")
+                manifest = json.loads(text)
+                so = folder() / manifest["library"]
                 # a damaged library would crash the process as it loads (a bus error), not raise:
                 # its hash is checked first (3 ms)
                 if hashlib.sha256(so.read_bytes()).hexdigest() != manifest["sha256"]:
@@ -151,16 +156,25 @@ def _load():
                 if time.time() - man.stat().st_mtime > 86400:
                     os.utime(man)          # last used: prune() removes builds unused for a month
             except (OSError, ImportError, ValueError, KeyError, TypeError) as exc:
-                print(f"judder: the ahead-of-time build {so} could not be loaded ({exc}); it was removed, "
-                      "this run uses Numba's cache and `judder compile` builds it again", file=sys.stderr)
-                for p in (man, so):
-                    try:
-                        p.unlink(missing_ok=True)
-                    except OSError:
-                        pass
+                print(f"judder: the ahead-of-time build {so or man} could not be loaded ({exc}); it was "
+                      "removed, this run uses Numba's cache and `judder compile` builds it again",
+                      file=sys.stderr)
+                _remove(man, text, so)
                 mod = manifest = None
     _state.update(mod=mod, manifest=manifest)
     return mod, manifest
+
+
+def _remove(man: Path, text: str | None, so: Path | None) -> None:
+    """Remove a build that failed to load, unless another process has just replaced its manifest
+    (a new build's library has a new name: nothing this process read is in use by it)."""
+    try:
+        if text is None or man.read_text(encoding="utf-8") == text:
+            man.unlink(missing_ok=True)
+            if so is not None:
+                so.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def entry(name: str, args: tuple):
@@ -233,10 +247,13 @@ def build(types: dict, say=None) -> bool:
                 cc.export(e, cres.signature)(disp.py_func)
             cc.compile()
             lib = (Path(tmp) / f"{name}.so").read_bytes()
-        with atomic_write(out / f"{name}.so") as t:
+        digest = hashlib.sha256(lib).hexdigest()
+        # named by its hash: a process loading the build this one replaces still finds its file
+        library = f"{name}.{digest[:16]}.so"
+        with atomic_write(out / library) as t:
             t.write_bytes(lib)
         manifest = {"generated_module": module_name(), "entries": {e: types[e][1] for e in ENTRIES},
-                    "sha256": hashlib.sha256(lib).hexdigest()}
+                    "library": library, "sha256": digest}
         with atomic_write(out / f"{name}.json") as t:
             t.write_text(json.dumps(manifest, indent=1), encoding="utf-8")
     except Exception as exc:     # noqa: BLE001 - any failure of an optional build is reported, not fatal
@@ -250,17 +267,26 @@ def build(types: dict, say=None) -> bool:
 
 
 def prune(keep: str) -> None:
-    """Remove the builds other than ``keep`` that no process has loaded for a month, and what a
-    killed build left (its folder, a day old)."""
+    """Remove the builds other than ``keep`` that no process has loaded for a month, libraries no
+    manifest names (a day old: a process may still be loading a replaced one), and what a killed
+    build left (its folder, a day old)."""
     import shutil
 
     from judder.mbs.codegen import PRUNE_AFTER_S
     now = time.time()
     try:
+        used = set()
         for p in folder().glob("judder_aot_*.json"):
             if p.stem != keep and now - p.stat().st_mtime > PRUNE_AFTER_S:
-                for f in (p, p.with_suffix(".so")):
-                    f.unlink(missing_ok=True)
+                p.unlink(missing_ok=True)
+                continue
+            try:
+                used.add(json.loads(p.read_text(encoding="utf-8"))["library"])
+            except (OSError, ValueError, KeyError, TypeError):
+                pass
+        for f in folder().glob("judder_aot_*.so"):   # replaced builds' libraries, unused a day
+            if f.name not in used and now - f.stat().st_mtime > 86400:
+                f.unlink(missing_ok=True)
         for d in folder().glob(".build-*"):
             if now - d.stat().st_mtime > 86400:
                 shutil.rmtree(d, ignore_errors=True)
