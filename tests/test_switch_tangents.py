@@ -156,3 +156,84 @@ def test_a_drifting_newton_renews_its_jacobian():
     half = simulate(_hardening_block(), t_end=1.0, step=2.5e-4, output_rate=2000)
     x0, x1, xh = (r["block.pos_x"] for r in (runs[0.0], runs[0.5], half))
     assert np.abs(x1 - x0).max() < 0.1 * np.abs(xh - x0).max()
+
+
+FF, VS = 120.0, 1e-3      # rack friction [N] and its regularising velocity [m/s]
+
+
+def _friction_model(rack_v=0.0):
+    """The mesh model with rack friction: a second tracked law on the element (its own force
+    direction: along the rack only, no pinion torque)."""
+    from steer_models import rack_pinion
+    cm = rack_pinion(rack_v=rack_v, mesh={"friction_force": FF, "friction_velocity": VS})
+    return compile_model(cm.model, jacobian="grouped")
+
+
+@pytest.mark.parametrize("v", [0.0, 0.4 * VS, -1.5 * VS, 4 * VS])
+def test_the_rack_friction_reports_its_rate_and_slope(v):
+    cm = _friction_model()
+    assert cm.tangents.shape[0] == 2 and cm.tangents[1, 3] == -1      # no slope in the travel
+    o = outputs(cm, "rp", 0.0, _state(cm, x=-1.4 * H, v=v))
+    dv = 1e-8
+    fd = (outputs(cm, "rp", 0.0, _state(cm, x=-1.4 * H, v=v + dv))["friction"]
+          - outputs(cm, "rp", 0.0, _state(cm, x=-1.4 * H, v=v - dv))["friction"]) / (2 * dv)
+    assert o["rack_rate"] == pytest.approx(v, abs=1e-15)
+    assert o["friction_slope"] == pytest.approx(fd, rel=1e-5)
+    assert o["friction_slope"] < 0
+
+
+@pytest.mark.parametrize("v1", [3 * VS, VS])     # broken away; half way down the slope
+def test_the_update_gives_the_solve_with_the_frictions_present_slope(v1):
+    cm = _friction_model()
+    beta = 2 * 5e-4 / 3
+    y0 = _state(cm, x=-1.4 * H, v=0.0)                   # stuck: the steepest slope, F_f / v_s
+    W, NW = _newton_setup(cm, y0, beta)
+    assert NW.tgK[1, 3] == 1.0 and NW.tgK[1, 1] == pytest.approx(-FF / VS)
+    y1 = _state(cm, x=-1.4 * H, v=v1)
+    J1 = cm.jacobian(0.0, y1)
+    r = np.random.default_rng(5).standard_normal(cm.n) * cm.sc * 1e3
+    exact = np.linalg.solve(np.eye(cm.n) - beta * J1, r)
+    plain = r.copy()
+    cm.code.schur_solve(plain, cm.nb, NW)
+    corrected = plain.copy()
+    cm.code.f_eval(0.0, y1, cm.M, W, np.zeros(0), np.empty(cm.n))
+    cm.code.tangent_correct(corrected, W, NW, cm.JG, beta)
+    err_plain = np.linalg.norm((plain - exact) / cm.sc)
+    err_corr = np.linalg.norm((corrected - exact) / cm.sc)
+    assert err_plain > 1e-2 * np.linalg.norm(exact / cm.sc)
+    assert err_corr < 1e-3 * err_plain
+
+
+def test_a_rack_sliding_through_its_friction_moves_as_the_reference_with_fewer_renewals():
+    """A rack pushed to and fro by a sine force through its stick band (the realistic car's yoke
+    friction), the mesh without backlash: with the friction tracked, the motion of a reference run
+    (the law untracked, every step iterated, quarter steps, Newton scales / 100) with fewer
+    Jacobians and failures than the untracked run iterated to the same tolerance. (Untracked, the
+    first iterate accepted across the switches gave a rate swing three times the reference's: the
+    acceptance watches the tracked laws only; docs/architecture.md.)"""
+    from steer_models import rack_pinion
+    force = {"f": {"type": "force", "body": "rack", "point": [0, 0, 0], "direction": [1, 0, 0], "input": "push"}}
+    rig = rack_pinion(mesh={"friction_force": FF, "friction_velocity": VS, "backlash": 0.0}, extra=force,
+                      inputs={"push": {"dimension": "force",
+                                       "signal": {"type": "sine", "amplitude": 150.0, "frequency": 18.0}}})
+    cm = compile_model(rig.model, jacobian="grouped")
+    iv = cm.state_index("rack.v_x")
+
+    def run(h, scale=1.0, **opt):
+        ts, hh = output_times(0.0, 0.2, h, 2000.0)
+        sc = cm.sc
+        cm.sc = sc * scale
+        try:
+            _, Y, st = _run_fixed(cm, ts, hh, 2, cm.y0, SolverOptions(**opt), True, False)
+        finally:
+            cm.sc = sc
+        return Y[:, iv], st
+    ref, _ = run(1.25e-4, 0.01, switch_tangents=False, accept_first=False)
+    tracked, s1 = run(5e-4)
+    plain, s0 = run(5e-4, switch_tangents=False, accept_first=False)
+    swing = np.ptp(ref)
+    assert swing > 50 * VS                                  # it slides both ways through the band
+    assert np.max(np.abs(tracked - ref)) < 0.05 * swing
+    assert np.max(np.abs(plain - ref)) < 0.05 * swing
+    assert s1["jacobians"] + s1["partial_jacobians"] < s0["jacobians"] + s0["partial_jacobians"]
+    assert s1["newton_failures"] < s0["newton_failures"]

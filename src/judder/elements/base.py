@@ -96,11 +96,11 @@ class Packed:
     reads: list[str] = field(default_factory=list)
     read_slots: list[int] = field(default_factory=list)
     # a scalar force law F(q, q') whose slopes jump (a tooth contact closing, a friction breaking
-    # away): (own state s, outputs q, q', dF/dq, dF/dq' as local indices, the fp column of a force
-    # added to F, 0 in the model). The element acts on the bodies only through F: the integrator
-    # then tracks the law's slopes in the Newton matrix between Jacobians (docs/architecture.md,
-    # "Switching laws in the Newton matrix")
-    tangent: tuple[int, int, int, int, int, int] | None = None
+    # away): (own state s, outputs q, q', dF/dq, dF/dq' as local indices, -1 for a slope that is
+    # always 0, the fp column of a force added to F, 0 in the model), or a list of such laws. The
+    # element acts on the bodies only through them: the integrator then tracks each law's slopes in
+    # the Newton matrix between Jacobians (docs/architecture.md, "Switching laws in the Newton matrix")
+    tangent: tuple[int, int, int, int, int, int] | list[tuple[int, int, int, int, int, int]] | None = None
     # False: i and j are not two ends of a connector (an element that only owns states or acts
     # through its extra bodies, such as a hydraulic chamber): i == j is then allowed
     connects: bool = True

@@ -150,18 +150,26 @@ def pack(spec: RackPinionSpec, ctx) -> Packed:
     ff = spec.rack_friction()
     law = spec.yoke_law() if yoke else dict.fromkeys(("k", "kp", "q_s", "q_e", "eps", "tan"), 0.0)
     fp += [law["k"], law["kp"], law["q_s"], law["q_e"], law["eps"], law["tan"], ff, spec.friction_velocity]
-    fp += [0.0]                # a force added to the tooth force (the integrator's unit-force evaluation)
+    # forces added to the tooth force and to the friction (the integrator's unit-force evaluations)
+    fp += [0.0, 0.0]
     # dx_rate and the law's slopes dF/d(dx), dF/d(dx_rate): the integrator tracks them in its Newton
-    # matrix between Jacobians (Packed.tangent; a closing tooth contact's stiffness jumps)
+    # matrix between Jacobians (Packed.tangent; a closing tooth contact's stiffness jumps); with
+    # friction also the rack's rate and the friction's slope, a second tracked law (it acts along the
+    # rack alone, without the tooth force's pinion torque: its own B), whose slope falls from F_f/v_s
+    # to almost nothing as the rack breaks away
     outputs = ["theta", "x_rack", "dx", "penetration", "force", "pinion_torque", "dx_rate", "mesh_stiffness",
                "mesh_damping"]
     units = ["rad", "m", "m", "m", "N", "N*m", "m/s", "N/m", "N*s/m"]
     extended = yoke or ff > 0
     if extended:
         outputs, units = outputs + ["yoke_lift", "friction"], units + ["m", "N"]
-    return Packed(ip=[int(yoke) + 2 * int(extended)], fp=fp, n_states=1, state_names=["theta"], y0=[0.0],
-                  state_scales=[1e-8 / spec.pinion_radius], outputs=outputs, output_units=units,
-                  nonsmooth=not yoke, tangent=(0, 2, 6, 7, 8, 38))
+    laws = [(0, 2, 6, 7, 8, 38)]
+    if ff > 0:
+        outputs, units = outputs + ["rack_rate", "friction_slope"], units + ["m/s", "N*s/m"]
+        laws.append((0, 1, 11, -1, 12, 39))     # F(x, x'): no slope in x (-1)
+    return Packed(ip=[int(yoke) + 2 * int(extended) + 4 * int(ff > 0)], fp=fp, n_states=1, state_names=["theta"],
+                  y0=[0.0], state_scales=[1e-8 / spec.pinion_radius], outputs=outputs, output_units=units,
+                  nonsmooth=not yoke, tangent=laws if ff > 0 else laws[0])
 
 
 @njit(inline="always")
@@ -235,8 +243,11 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         Fq += f[38]
         Ft = Fq
         fr = 0.0
+        fs = 0.0
         if f[36] > 0.0:          # rack friction against the pinion centre (the housing)
-            fr = -f[36] * math.tanh(xd / f[37])
+            th = math.tanh(xd / f[37])
+            fr = -f[36] * th + f[39]
+            fs = -f[36] / f[37] * (1.0 - th * th)      # dfr/dx'
             Ft = Fq + fr
         # generalised force F = dV/dq: rack +F e at its point, pinion -F e at its centre and -Rp F about z
         add_force(F, bj, Ft * ex0, Ft * ex1, Ft * ex2, ar[0], ar[1], ar[2])
@@ -259,7 +270,10 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         if mode & 2:
             eout[o + 9] = lift
             eout[o + 10] = fr
+        if mode & 4:
+            eout[o + 11] = xd
+            eout[o + 12] = fs
 
 
 FAMILY = Family(name="rack_pinion", tags=("rack_pinion",), schema=RackPinionSpec, kernel=kernel, pack=pack,
-                n_ip=1, n_fp=39, doc=__doc__)
+                n_ip=1, n_fp=40, doc=__doc__)

@@ -346,9 +346,11 @@ def compile_model(model: Model, file: str | None = None, jacobian: str = "auto")
 
     # the tracked scalar laws (Packed.tangent): global state s, output indices of q, q', dF/dq, dF/dq',
     # the element's row and the fp column of its force offset
-    tangents = np.asarray([[start[k] + p[2].tangent[0]] + [p[5] + o for o in p[2].tangent[1:5]]
-                           + [k, p[2].tangent[5]]
-                           for k, p in enumerate(packed) if p[2].tangent is not None], dtype=np.int64).reshape(-1, 7)
+    # (-1: a slope that is always 0)
+    tangents = np.asarray([[start[k] + law[0]] + [p[5] + o if o >= 0 else -1 for o in law[1:5]] + [k, law[5]]
+                           for k, p in enumerate(packed) if p[2].tangent is not None
+                           for law in (p[2].tangent if isinstance(p[2].tangent, list) else [p[2].tangent])],
+                          dtype=np.int64).reshape(-1, 7)
     JG = _jacobian_groups(nb, n, ip, fp, rng, infos, len(cptr) - 1, jacobian, tangents)
     names, units, chi, chf = _channels(model, bidx, poses, infos, out_names_all, out_units_all, file)
     sc = np.concatenate([_body_sc(bp[:nb]), sc_z])

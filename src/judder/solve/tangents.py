@@ -21,13 +21,19 @@ f_eval = None  # judder.solve.kernels's, in the generated module
 # (Sherman-Morrison-Woodbury) of the factorised matrix. B comes from one evaluation with a unit
 # force added to the law's; dq/dy and dq'/dy from the grouped Jacobian's evaluations (JG.TA).
 
+@njit(inline="always")
+def _slope(eout, i):
+    """A law's slope from the element's outputs (index -1: a slope that is always 0)."""
+    return eout[i] if i >= 0 else 0.0
+
+
 @njit(cache=True)
 def tangent_pending(W, NW):
     """The tracked laws' slopes at the state W was last evaluated at (the coming renewal's)."""
     eout = W[2]
     for m in range(NW.tg.shape[0]):
-        NW.tgK[m, 4] = eout[NW.tg[m, 3]]
-        NW.tgK[m, 5] = eout[NW.tg[m, 4]]
+        NW.tgK[m, 4] = _slope(eout, NW.tg[m, 3])
+        NW.tgK[m, 5] = _slope(eout, NW.tg[m, 4])
 
 
 @njit(cache=True)
@@ -102,7 +108,7 @@ def tangent_correct(x, W, NW, JG, beta):
     S = NW.tgS
     moved = False                     # nothing to do (every law where J has it): no products either
     for i in range(mt):
-        if NW.tgK[i, 3] > 0.0 and (eout[NW.tg[i, 3]] != NW.tgK[i, 0] or eout[NW.tg[i, 4]] != NW.tgK[i, 1]):
+        if NW.tgK[i, 3] > 0.0 and (_slope(eout, NW.tg[i, 3]) != NW.tgK[i, 0] or _slope(eout, NW.tg[i, 4]) != NW.tgK[i, 1]):
             moved = True
     if not moved:
         return
@@ -110,8 +116,8 @@ def tangent_correct(x, W, NW, JG, beta):
         dk = 0.0
         dc = 0.0
         if NW.tgK[i, 3] > 0.0:
-            dk = eout[NW.tg[i, 3]] - NW.tgK[i, 0]
-            dc = eout[NW.tg[i, 4]] - NW.tgK[i, 1]
+            dk = _slope(eout, NW.tg[i, 3]) - NW.tgK[i, 0]
+            dc = _slope(eout, NW.tg[i, 4]) - NW.tgK[i, 1]
         ax = 0.0
         avx = 0.0
         for p in range(1, NW.tgI[i, 0] + 1):
@@ -147,8 +153,8 @@ def laws_quiet(W, NW):
     eout = W[2]
     quiet = True
     for m in range(NW.tg.shape[0]):
-        k = eout[NW.tg[m, 3]]
-        c = eout[NW.tg[m, 4]]
+        k = _slope(eout, NW.tg[m, 3])
+        c = _slope(eout, NW.tg[m, 4])
         if abs(k - NW.tgK[m, 2]) > 0.25 * max(abs(k), abs(NW.tgK[m, 2])):
             quiet = False
         if abs(c - NW.tgK[m, 6]) > 0.25 * max(abs(c), abs(NW.tgK[m, 6])):
