@@ -46,8 +46,9 @@ service manuals, giving ``friction_force = preload_torque / pinion_radius``): th
 rack bushing's Coulomb friction on the rack's travel against the pinion centre (the housing),
 ``-F_f tanh(x' / v_s)`` (v_s ``friction_velocity``), reacted at the pinion centre: a steady rack
 travel needs F_f, turning the pinion needs F_f R_p. Below v_s it acts as a stiff viscous damper
-(the linear model sees F_f / v_s), as the column bearing's friction. Defaults: no yoke, no friction
-(the backlash law above, unchanged).
+(the linear model sees F_f / v_s), as the column bearing's friction. The integrator tracks it as
+a second law in its Newton matrix (outputs ``rack_rate``, ``friction_slope`` = dF/dx'), beside the
+tooth force. Defaults: no yoke, no friction (the backlash law above, unchanged).
 """
 
 from __future__ import annotations

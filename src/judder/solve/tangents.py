@@ -108,7 +108,8 @@ def tangent_correct(x, W, NW, JG, beta):
     S = NW.tgS
     moved = False                     # nothing to do (every law where J has it): no products either
     for i in range(mt):
-        if NW.tgK[i, 3] > 0.0 and (_slope(eout, NW.tg[i, 3]) != NW.tgK[i, 0] or _slope(eout, NW.tg[i, 4]) != NW.tgK[i, 1]):
+        if NW.tgK[i, 3] > 0.0 and (_slope(eout, NW.tg[i, 3]) != NW.tgK[i, 0]
+                                   or _slope(eout, NW.tg[i, 4]) != NW.tgK[i, 1]):
             moved = True
     if not moved:
         return

@@ -331,7 +331,7 @@ def evaluate(params, fz, kappa=0.0, alpha=0.0, gamma=0.0, vx=16.7, pressure=0.0,
     flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
     out = np.empty((L.N_OUT, flat[0].size))
     args = (p, *flat, int(mode), out)
-    from judder.mbs import aot             # the ahead-of-time build's when there is one: no Numba
+    from judder.mbs import aot  # the ahead-of-time build's when there is one: no Numba
     (aot.entry("mf_eval_many", args) or _eval_many)(*args)
     return {name: out[i].reshape(shape) for i, name in enumerate(L.OUT_NAMES)}
 
