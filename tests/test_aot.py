@@ -105,7 +105,7 @@ def test_other_argument_types_go_to_the_jit():
     assert aot.entry("f_eval", args[:-1]) is None                     # another arity
 
 
-@pytest.mark.parametrize("damage", ["truncated", "no library", "bad manifest"])
+@pytest.mark.parametrize("damage", ["truncated", "no library", "bad manifest", "foreign library"])
 def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypatch, capsys, damage):
     from judder.mbs.codegen import module_name
     _ensure_build()
@@ -113,7 +113,10 @@ def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypat
     man = aot.folder() / f"{name}.json"
     so = aot.folder() / json.loads(man.read_text())["library"]
     (tmp_path / so.name).write_bytes(so.read_bytes()[:4096])
-    (tmp_path / man.name).write_text("{" if damage == "bad manifest" else man.read_text())
+    text = man.read_text()
+    if damage == "foreign library":        # a manifest may only name a library of its own build
+        text = text.replace(so.name, "../" + so.name)
+    (tmp_path / man.name).write_text("{" if damage == "bad manifest" else text)
     if damage == "no library":
         (tmp_path / so.name).unlink()
     monkeypatch.setattr(aot, "folder", lambda: tmp_path)
@@ -124,7 +127,7 @@ def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypat
         assert "could not be loaded" in err and str(tmp_path) in err and "judder compile" in err
         left = sorted(p.name for p in tmp_path.iterdir())
         # removed, so the next judder compile rebuilds (an unreadable manifest names no library)
-        assert left == ([so.name] if damage == "bad manifest" else [])
+        assert left == ([so.name] if damage in ("bad manifest", "foreign library") else [])
     finally:
         aot._state.clear()
 

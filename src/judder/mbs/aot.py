@@ -143,7 +143,11 @@ def _load():
             try:
                 text = man.read_text(encoding="utf-8")
                 manifest = json.loads(text)
-                so = folder() / manifest["library"]
+                lib = manifest["library"]
+                if not (isinstance(lib, str) and lib.startswith(name + ".") and lib.endswith(".so")
+                        and "/" not in lib and "\\" not in lib):
+                    raise ValueError(f"the manifest names {lib!r}, not a library of this build")
+                so = folder() / lib
                 # a damaged library would crash the process as it loads (a bus error), not raise:
                 # its hash is checked first (3 ms)
                 if hashlib.sha256(so.read_bytes()).hexdigest() != manifest["sha256"]:
