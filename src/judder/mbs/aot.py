@@ -54,10 +54,10 @@ def fingerprint(x) -> str:
     dimensions, layout, whether it is writeable and aligned; a tuple's class and items; a scalar's
     Python type (so a NumPy scalar is not a float).
 
-    A tuple's items cannot be replaced, nor an array's dtype, shape or memory, so a tuple's
-    fingerprint is kept while the tuple is (the model's arrays, the work arrays a loop passes
-    again: cm.f costs 14 us, the car's fingerprint 13 us and a kept one 1 us). Only a writeable
-    flag turned off later would escape it, which judder never does."""
+    A tuple's items cannot be replaced, so a tuple's fingerprint is kept while the tuple is (the
+    model's arrays, the work arrays a loop passes again: cm.f costs 14 us, the car's fingerprint
+    13 us and a kept one 1 us). Only an item changed in place afterwards (its ``shape``, ``dtype``
+    or ``flags.writeable`` assigned) would escape it, which judder never does to these arrays."""
     if isinstance(x, np.ndarray):
         f = x.flags
         return (f"{x.dtype.str}/{x.ndim}{'C' if f.c_contiguous else 'F' if f.f_contiguous else 'A'}"
