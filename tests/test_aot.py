@@ -270,3 +270,22 @@ def test_a_calls_own_arrays_are_not_kept_and_few_tuples_are():
     for _ in range(100):
         aot.fingerprint((np.zeros(1),))
     assert len(aot._memo) <= 16
+
+
+def test_the_car_frf_from_the_build_is_the_jits_without_numba():
+    """The analyses' calls (linearisation's rates and Jacobian, the inputs held at t = 0, the
+    sensors of given rates) go to the build too: `judder car frf` prints the same JSON either way
+    and imports no Numba with the build."""
+    _ensure_build()
+    probe = ("import sys\nsys.argv = ['judder', 'car', 'frf', '--json']\nfrom judder.cli import main\n"
+             "try:\n    main()\nexcept SystemExit as e:\n    assert not e.code\n"
+             "print('NUMBA', 'numba' in sys.modules)\n")
+    out = {}
+    for on in (True, False):
+        env = {**os.environ, "JUDDER_AOT": "1" if on else "0"}
+        r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=900)
+        assert r.returncode == 0, r.stderr[-3000:]
+        text, _, flag = r.stdout.rpartition("NUMBA")
+        out[on] = (text, flag.split())
+    assert out[True][0] == out[False][0] and len(out[True][0]) > 1000
+    assert out[True][1] == ["False"] and out[False][1] == ["True"]

@@ -115,7 +115,7 @@ def _wrench(cm, M1, b, t, y, du, W):
     """Force (ground) and torque (body axes, about the centre of mass) of the one element in M1 on
     body b: mass and inertia times the accelerations it alone gives, the gyroscopic term removed."""
     out = np.empty(cm.n)
-    cm.code.f_eval(float(t), np.ascontiguousarray(y), M1, W, du, out)
+    cm.call("f_eval", float(t), np.ascontiguousarray(y), M1, W, du, out)
     o = NBS * b
     bp = cm.M.bodies
     J = bp[b, 1:10].reshape(3, 3)
@@ -137,7 +137,7 @@ def _output_rate_sensitivity(cm, y_ref, t, ch, bodies, n, W) -> np.ndarray:
             for sgn in (1.0, -1.0):
                 ydp = yd.copy()
                 ydp[i] += sgn
-                cm.code.sensors_of(y_ref, W, ydp, cm.chi, cm.chf, out)
+                cm.call("sensors_of", y_ref, W, ydp, cm.chi, cm.chf, out)
                 vals.append(out[ch])
             Hd[0, 6 * nb + 6 * b + k] = 0.5 * (vals[0] - vals[1])    # exact: sensors are affine in ydot
     return Hd

@@ -32,7 +32,7 @@ def held_inputs(cm, du):
     """A copy of ``cm`` whose inputs are held constant at their t = 0 values plus ``du`` (the
     compiled model itself is not changed)."""
     u = np.empty(len(cm.input_names))
-    cm.code.eval_inputs(0.0, cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
+    cm.call("eval_inputs", 0.0, cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
     M = cm.M._replace(sig_kind=cm.M.sig_kind.copy(), sig_par=cm.M.sig_par.copy())
     M.sig_kind[:, 0] = 0
     M.sig_par[:, 0] = u + np.asarray(du, float)

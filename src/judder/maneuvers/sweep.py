@@ -165,7 +165,7 @@ def analyse_sweep(run) -> SweepResult:
     ui = cm.input_names.index(name)
     uin = np.empty(len(res.t))
     for k, tk in enumerate(res.t):
-        cm.code.eval_inputs(float(tk), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
+        cm.call("eval_inputs", float(tk), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
         uin[k] = u[ui]
     res.channels[f"input.{name}"] = uin          # the chirp itself, as recorded
     res.units[f"input.{name}"] = SI_UNITS[dim]

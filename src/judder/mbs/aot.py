@@ -33,12 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
-# what the runs call from Python: the generated module's entry points (None), and the Magic
+# what the runs and analyses call from Python: the generated module's entry points (None), and the Magic
 # Formula's vectorised evaluation behind `judder tire eval` (module, function). The build compiles
 # each one's own body with Python's error model; _eval_many's divides nothing, and every callee is
 # linked as the JIT compiled it (the tyre's with NumPy's error model)
-ENTRIES = {"integrate": None, "f_eval": None, "jacobian": None, "sensors_eval": None,
-           "mf_eval_many": ("judder.tire.mf", "_eval_many")}
+ENTRIES = {"integrate": None, "f_eval": None, "jacobian": None, "sensors_eval": None, "sensors_of": None,
+           "eval_inputs": None, "mf_eval_many": ("judder.tire.mf", "_eval_many")}
 FORMAT = 3                       # what this file builds; a change of it makes new names
 
 
@@ -194,8 +194,11 @@ def entry(name: str, args: tuple):
 
 
 def up_to_date() -> bool:
-    """Whether this version has a build (or cannot have one: turned off)."""
-    return not enabled() or _load()[0] is not None
+    """Whether this version has a build of every entry point (or cannot have one: turned off)."""
+    if not enabled():
+        return True
+    mod, manifest = _load()
+    return mod is not None and all(e in manifest["entries"] for e in ENTRIES)
 
 
 @contextlib.contextmanager

@@ -108,7 +108,8 @@ class CompiledModel:
         it was built for their types (no Numba in the process), else the JIT's (judder.mbs.aot)."""
         return aot.entry(name, args) or getattr(self.code, name)
 
-    def _call(self, name: str, *args):
+    def call(self, name: str, *args):
+        """Entry point ``name`` called on ``args`` (``entry``)."""
         return self.entry(name, args)(*args)
 
     def work(self) -> tuple:
@@ -120,7 +121,7 @@ class CompiledModel:
     def f(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
         """dy/dt at (t, y) with the inputs' signals plus an optional offset ``du``."""
         out = np.empty(self.n)
-        self._call("f_eval", float(t), np.ascontiguousarray(y, dtype=float), self.M, W or self.work(),
+        self.call("f_eval", float(t), np.ascontiguousarray(y, dtype=float), self.M, W or self.work(),
                    np.zeros(0) if du is None else np.asarray(du, float), out)
         return out
 
@@ -129,16 +130,16 @@ class CompiledModel:
         W = W or self.work()
         du = np.zeros(0)
         f0 = np.empty(self.n)
-        self._call("f_eval", float(t), y, self.M, W, du, f0)
+        self.call("f_eval", float(t), y, self.M, W, du, f0)
         J = np.zeros((self.n, self.n))      # zeros outside the pattern (kernels.jacobian)
-        self._call("jacobian", float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr,
+        self.call("jacobian", float(t), y, self.M, W, du, f0, self.typ, self.cptr, self.cidx, self.rptr,
                    self.ridx, self.JG, J)
         return J
 
     def sensors(self, t: float, y: np.ndarray, du: np.ndarray | None = None, W=None) -> np.ndarray:
         out = np.empty(len(self.channel_names))
         ydot = np.empty(self.n)
-        self._call("sensors_eval", float(t), np.ascontiguousarray(y, float), self.M, W or self.work(),
+        self.call("sensors_eval", float(t), np.ascontiguousarray(y, float), self.M, W or self.work(),
                    np.zeros(0) if du is None else np.asarray(du, float), ydot, self.chi, self.chf, out)
         return out
 

@@ -115,7 +115,13 @@ def _main_workload() -> None:
     from judder.maneuvers.base import run_maneuver
     from judder.maneuvers.judder_braking import judder_braking
     run = run_maneuver(judder_braking(speed_end="179.5 km/h"), None, progress=False)
-    run.cm.sensors(0.0, run.cm.y0)      # the sensors from Python (a helper may have done it)
+    import numpy as np
+    cm = run.cm
+    cm.sensors(0.0, cm.y0)              # the sensors from Python (a helper may have done it)
+    W = cm.work()                       # the analyses' calls (linearize, paths, sweeps), for their types
+    cm.call("sensors_of", cm.y0.copy(), W, cm.f(0.0, cm.y0, W=W), cm.chi, cm.chf,
+            np.empty(len(cm.channel_names)))
+    cm.call("eval_inputs", 0.0, cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, np.empty(len(cm.input_names)))
     from judder.tire import default_tire_path
     from judder.tire.rig import tire_eval
     tire_eval(default_tire_path(), fz=4000.0)   # `judder tire eval` (judder.mbs.aot builds it too)

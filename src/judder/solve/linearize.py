@@ -120,9 +120,9 @@ def full_jacobian(cm: CompiledModel, y: np.ndarray, t: float = 0.0, W=None) -> n
     h = full_steps(cm, y)
     du = np.zeros(0)
     f0 = np.empty(cm.n)
-    cm.code.f_eval(float(t), y, cm.M, W, du, f0)
+    cm.call("f_eval", float(t), y, cm.M, W, du, f0)
     J = np.zeros((cm.n, cm.n))                   # CompiledModel.jacobian with these steps
-    cm.code.jacobian(float(t), y, cm.M, W, du, f0, typ, cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, J)
+    cm.call("jacobian", float(t), y, cm.M, W, du, f0, typ, cm.cptr, cm.cidx, cm.rptr, cm.ridx, cm.JG, J)
     yb = y.copy()
     for j in range(cm.n):
         yb[j] = y[j] - h[j]

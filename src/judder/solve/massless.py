@@ -106,14 +106,14 @@ def condense(cm, A, B, C, D, y_ref, t, out_idx):
     W = cm.work()
     yd = cm.f(t, y_ref, W=W)
     out = np.empty(len(cm.channel_names))
-    cm.code.sensors_of(np.ascontiguousarray(y_ref), W, yd, cm.chi, cm.chf, out)
+    cm.call("sensors_of", np.ascontiguousarray(y_ref), W, yd, cm.chi, cm.chf, out)
     o0 = out[out_idx].copy()
     rows = np.array([13 * b + 7 + k for b in ml for k in range(6)], dtype=int)
     E = np.empty((len(out_idx), len(a)))
     for k, i in enumerate(rows):
         yd1 = yd.copy()
         yd1[i] += 1.0
-        cm.code.sensors_of(np.ascontiguousarray(y_ref), W, yd1, cm.chi, cm.chf, out)
+        cm.call("sensors_of", np.ascontiguousarray(y_ref), W, yd1, cm.chi, cm.chf, out)
         E[:, k] = out[out_idx] - o0
     Cc = C + E @ (A2[a] - A[a])
     Dc = D + E @ (B2[a] - B[a])

@@ -104,7 +104,7 @@ def equilibrium(cm: CompiledModel, y0: np.ndarray | None = None, t: float = 0.0,
     if du is not None and len(cm.input_names):
         import dataclasses
         u = np.empty(len(cm.input_names))
-        cm.code.eval_inputs(float(t), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
+        cm.call("eval_inputs", float(t), cm.M.sig_kind, cm.M.sig_par, cm.M.sig_tab, u)
         # every input held constant at its value + du, in a copy of the signal arrays: the
         # compiled model itself is never changed (another run may be using it)
         M = cm.M._replace(sig_kind=cm.M.sig_kind.copy(), sig_par=cm.M.sig_par.copy())
