@@ -157,18 +157,9 @@ def test_a_failed_build_says_so_and_leaves_nothing(tmp_path, monkeypatch):
     monkeypatch.setattr(aot, "folder", lambda: tmp_path)
     aot._state.clear()
     said = []
-    from judder.mbs.compile import compile_model
-    from judder.model.examples import example_path
-    from judder.model.load import load_model
-    from judder.solve.simulate import simulate
-    cm = compile_model(load_model(example_path("quarter_car")))
-    with aot.recording() as types:
-        simulate(cm, t_end=1e-3, step=5e-4, output_rate=1000.0, progress=False)
-        cm.jacobian(0.0, cm.y0)
-        cm.sensors(0.0, cm.y0)
-        from judder.tire import default_tire_path
-        from judder.tire.rig import tire_eval
-        tire_eval(default_tire_path(), fz=4000.0)
+    from judder.mbs.warmup import _main_workload
+    with aot.recording() as types:                  # what judder compile records
+        _main_workload()
     try:
         assert aot.build(types, said.append) is False
     finally:
