@@ -144,7 +144,8 @@ def test_a_build_replaced_while_loading_is_left_alone(tmp_path, monkeypatch):
 
 
 def test_a_failed_build_says_so_and_leaves_nothing(tmp_path, monkeypatch):
-    """No C compiler (here: the compiler raising) gets one line and no half-written files."""
+    """No C compiler (here: the compiler raising) gets one line, no half-written files, and a
+    marker that keeps later judder compiles of this version from trying again."""
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -162,10 +163,14 @@ def test_a_failed_build_says_so_and_leaves_nothing(tmp_path, monkeypatch):
         _main_workload()
     try:
         assert aot.build(types, said.append) is False
+        # a marker says why, so the next judder compile of this version does not try again
+        marker = [p.name for p in tmp_path.iterdir()]
+        assert len(marker) == 1 and marker[0].endswith(".failed")
+        assert "no cc here" in (tmp_path / marker[0]).read_text()
+        assert aot.up_to_date()
     finally:
         aot._state.clear()
-    assert "no cc here" in said[-1] and "Numba's cache" in said[-1]
-    assert not any(tmp_path.iterdir())
+    assert "no cc here" in said[-1] and "Numba's cache" in said[-1] and marker[0] in said[-1]
 
 
 def test_a_build_needs_every_entry_point_recorded():

@@ -194,8 +194,12 @@ def entry(name: str, args: tuple):
 
 
 def up_to_date() -> bool:
-    """Whether this version has a build of every entry point (or cannot have one: turned off)."""
+    """Whether this version has a build of every entry point, or cannot have one: turned off, or
+    its build failed on this machine (``<name>.failed`` says why; removing it tries again)."""
     if not enabled():
+        return True
+    from judder.mbs.codegen import module_name
+    if (folder() / f"{build_name(module_name())}.failed").exists():
         return True
     mod, manifest = _load()
     return mod is not None and all(e in manifest["entries"] for e in ENTRIES)
@@ -264,8 +268,15 @@ def build(types: dict, say=None) -> bool:
         with atomic_write(out / f"{name}.json") as t:
             t.write_text(json.dumps(manifest, indent=1), encoding="utf-8")
     except Exception as exc:     # noqa: BLE001 - any failure of an optional build is reported, not fatal
-        say(f"judder: no ahead-of-time build ({type(exc).__name__}: {str(exc).strip()[:300]}); runs load "
-            "Numba's cache (about 0.5 s more a process)")
+        why = f"{type(exc).__name__}: {str(exc).strip()[:300]}"
+        marker = out / f"{name}.failed"
+        try:                     # not tried again by every judder compile of this version
+            with atomic_write(marker) as t:
+                t.write_text(why + "\n", encoding="utf-8")
+        except OSError:
+            pass
+        say(f"judder: no ahead-of-time build ({why}); runs load Numba's cache (about 0.5 s more a "
+            f"process). Remove {marker} to try again")
         return False
     _state.clear()
     say(f"judder: ahead-of-time build done in {time.perf_counter() - t0:.0f} s")
@@ -294,6 +305,9 @@ def prune(keep: str) -> None:
         for f in folder().glob("judder_aot_*.so"):   # replaced builds' libraries, unused a day
             if f.name not in used and now - f.stat().st_mtime > 86400:
                 f.unlink(missing_ok=True)
+        for p in folder().glob("judder_aot_*.failed"):
+            if p.stem != keep and now - p.stat().st_mtime > PRUNE_AFTER_S:
+                p.unlink(missing_ok=True)
         for d in folder().glob(".build-*"):
             if now - d.stat().st_mtime > 86400:
                 shutil.rmtree(d, ignore_errors=True)
