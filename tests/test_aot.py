@@ -105,7 +105,7 @@ def test_other_argument_types_go_to_the_jit():
     assert aot.entry("f_eval", args[:-1]) is None                     # another arity
 
 
-@pytest.mark.parametrize("damage", ["truncated", "no library", "bad manifest", "foreign library"])
+@pytest.mark.parametrize("damage", ["truncated", "no library", "bad manifest", "foreign library", "wrong shape"])
 def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypatch, capsys, damage):
     from judder.mbs.codegen import module_name
     _ensure_build()
@@ -116,6 +116,8 @@ def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypat
     text = man.read_text()
     if damage == "foreign library":        # a manifest may only name a library of its own build
         text = text.replace(so.name, "../" + so.name)
+    if damage == "wrong shape":            # JSON, but not a manifest
+        text = json.dumps({**json.loads(text), "entries": ["integrate"]})
     (tmp_path / man.name).write_text("{" if damage == "bad manifest" else text)
     if damage == "no library":
         (tmp_path / so.name).unlink()
@@ -127,7 +129,7 @@ def test_a_damaged_build_is_removed_and_the_run_uses_the_jit(tmp_path, monkeypat
         assert "could not be loaded" in err and str(tmp_path) in err and "judder compile" in err
         left = sorted(p.name for p in tmp_path.iterdir())
         # removed, so the next judder compile rebuilds (an unreadable manifest names no library)
-        assert left == ([so.name] if damage in ("bad manifest", "foreign library") else [])
+        assert left == ([so.name] if damage in ("bad manifest", "foreign library", "wrong shape") else [])
     finally:
         aot._state.clear()
 

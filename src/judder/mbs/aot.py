@@ -143,6 +143,9 @@ def _load():
             try:
                 text = man.read_text(encoding="utf-8")
                 manifest = json.loads(text)
+                if not (isinstance(manifest, dict) and isinstance(manifest.get("entries"), dict)
+                        and isinstance(manifest.get("sha256"), str)):
+                    raise ValueError("it is not a manifest of this format")
                 lib = manifest["library"]
                 if not (isinstance(lib, str) and lib.startswith(name + ".") and lib.endswith(".so")
                         and "/" not in lib and "\\" not in lib):
