@@ -289,3 +289,34 @@ def test_bad_assist_settings_are_refused_with_the_field(bad, message):
         model_from_dict({"name": "m", "bodies": {"a": b, "b": b}, "elements": {"assist": el}}, file="m.yaml")
     assert "elements.assist" in str(exc.value) + str(exc.value.field or "")
     assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("w", [0.0, 0.02, -0.06, 0.3])
+def test_the_motor_friction_is_a_tracked_law_with_its_slope(w):
+    """The motor and worm friction T_f(w) is tracked in the Newton matrix (its slope falls from
+    T_f/w_s to almost nothing as the motor breaks away): the element reports dT_f/d(motor_rate),
+    which gives the motor equation's own derivative d w'/d w = -(c_g + N dT_f/d(N w)) / J_r."""
+    from judder.rigs.steering import rig_model
+    cm, _ = rig_model("electric", "blocked")
+    spec = cm.model.elements["steering.assist"]
+    e = next(x for x in cm.elements if x.name == "steering.assist")
+    row = [r for r in cm.tangents if r[5] == cm.elements.index(e)]
+    assert len(row) == 1 and row[0][3] == -1                     # F(motor_rate), no slope in a position
+    iw = cm.state_index("steering.assist.motor_rate")
+    y = cm.y0.copy()
+    y[iw] = w
+    out = dict(zip(e.output_names, cm.element_outputs(0.0, y)[e.outputs]))
+    h = 1e-7
+    yp, ym = y.copy(), y.copy()
+    yp[iw] += h
+    ym[iw] -= h
+    dwdw = (cm.f(0.0, yp)[iw] - cm.f(0.0, ym)[iw]) / (2 * h)
+    N, J = spec.gear_ratio, spec.reflected_inertia()
+    assert dwdw == pytest.approx(-(spec.gear_damping + N * out["friction_slope"]) / J, rel=1e-5)
+    slope_w = spec.friction_torque / spec.velocity_scale * (1 - np.tanh(w / spec.velocity_scale) ** 2)
+    assert N * out["friction_slope"] == pytest.approx(slope_w, rel=1e-12)
+    rest = spec.friction_torque / spec.velocity_scale
+    if w == 0.0:
+        assert N * out["friction_slope"] == pytest.approx(rest)      # stuck: the steepest slope
+    if abs(w) >= 5 * spec.velocity_scale:
+        assert N * out["friction_slope"] < 1e-3 * rest               # sliding: almost none

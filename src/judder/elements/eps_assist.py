@@ -31,7 +31,8 @@ wheel).
   ``motor_inertia`` J_m) as internal states, rate w relative to the housing, coupled to the pinion
   through the gear's compliance (twist d, ``gear_stiffness``, ``gear_damping`` at the pinion):
       d' = w - w_p,   J_r w' = T - T_g - T_f(w),   T_g = k_g d + c_g (w - w_p)
-  with T_f the motor and worm friction at the pinion (smooth Coulomb).
+  with T_f the motor and worm friction at the pinion (smooth Coulomb; with it the integrator tracks
+  its slope in the Newton matrix, output ``friction_slope`` = dT_f/d(motor_rate)).
 
 Why the compensator (docs/vehicle.md, "Electric power steering"): the assist acts as a stiffness
 g k_tb on the motor-and-pinion mode (the reflected rotor on the mesh and torsion bar, 25-45 Hz); the
@@ -64,7 +65,8 @@ N_SPEED = 8          # speed-table points at most
 V_SMOOTH = 0.1       # [m/s] the housing's speed sqrt(v^2 + V^2) - V: smooth through rest
 ROW = Layout(frame=FRAME.size, frame_h=9, k_tb=1, gain=1, knee=1, t_max=1, g_max=1, c_d=1, wbw=1, J=1,
              k_g=1, c_g=1, t_f=1, w_s=1, ratio=1, tz=1, tp=1, tau_d=1, j_ic=1, w_ic=1, k_r=1, t_r=1,
-             speed=1, n_v=1, v=N_SPEED, s_a=N_SPEED, s_d=N_SPEED)
+             speed=1, n_v=1, v=N_SPEED, s_a=N_SPEED, s_d=N_SPEED, tf_off=1)
+O_TFO = ROW.tf_off    # a torque added to the friction (the integrator's unit-force evaluation)
 O_AI, O_AJ, O_AH = ROW.frame + FRAME.frame_i, ROW.frame + FRAME.frame_j, ROW.frame_h
 (O_KTB, O_G, O_KN, O_TM, O_GM, O_CD, O_WBW, O_J, O_KG, O_CG, O_TF, O_WS, O_N, O_TZ, O_TP, O_TD, O_JIC,
  O_WIC, O_KR, O_TR, O_SPD, O_NV, O_V, O_SA, O_SD) = (
@@ -191,12 +193,19 @@ def pack(spec: EpsAssistSpec, ctx) -> Packed:
                  j_ic=spec.inertia_compensation, w_ic=2 * math.pi * spec.inertia_filter, k_r=spec.return_gain,
                  t_r=spec.return_fade_torque, speed=-1.0 if spec.speed is None else spec.speed,
                  n_v=len(spec.speed_points), v=_pad(spec.speed_points), s_a=_pad(spec.assist_scale),
-                 s_d=_pad(spec.damping_scale))
-    return Packed(ip=[0], fp=fp, n_states=6,
+                 s_d=_pad(spec.damping_scale), tf_off=0.0)
+    # with friction, the integrator tracks its slope in the Newton matrix (Packed.tangent): it falls
+    # from T_f/w_s to almost nothing as the motor breaks away; F = T_f(motor_rate), no slope in a
+    # position (-1)
+    fric = spec.friction_torque > 0
+    outputs = list(OUTPUTS) + (["friction_slope"] if fric else [])
+    units = list(UNITS) + (["N*m*s/rad"] if fric else [])
+    return Packed(ip=[0, int(fric)], fp=fp, n_states=6,
                   state_names=["gear_twist", "motor_rate", "motor_torque", "lead_state", "delay_state", "accel_filter"],
                   y0=[0.0] * 6, state_units=["rad", "rad/s", "N*m", "N*m", "N*m", "rad/s"],
                   state_typical=[1.0, 1.0, 10.0, 1.0, 10.0, 1.0], state_scales=[1e-7, 1e-6, 1e-5, 1e-5, 1e-5, 1e-6],
-                  extra_bodies=[spec.housing], body_slots=[0], outputs=list(OUTPUTS), output_units=list(UNITS))
+                  extra_bodies=[spec.housing], body_slots=[0], outputs=outputs, output_units=units,
+                  tangent=(1, 6, 6, -1, 12, O_TFO) if fric else None)
 
 
 @njit(cache=False)
@@ -232,7 +241,7 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
             cd = cmd
             ydot[k + 4] = f[O_WBW] * (cmd - z)                   # unused: follows the command
         tg = f[O_KG] * d + f[O_CG] * (w - wp)
-        tf = smooth_coulomb(w, f[O_TF], f[O_WS])
+        tf = smooth_coulomb(w, f[O_TF], f[O_WS]) + f[O_TFO]
         ydot[k] = w - wp
         ydot[k + 1] = (T - tg - tf) / f[O_J]
         ydot[k + 2] = f[O_WBW] * (cd - T)
@@ -254,7 +263,10 @@ def kernel(t, y, u, ip, fp, tab, kin, F, ydot, eout):
         eout[o + 9] = phi
         eout[o + 10] = v
         eout[o + 11] = sa
+        if ip[e, N_COMMON + 1]:          # dT_f / d(motor_rate), motor_rate = N w
+            thw = math.tanh(w / f[O_WS])
+            eout[o + 12] = f[O_TF] / f[O_WS] * (1.0 - thw * thw) / f[O_N]
 
 
 FAMILY = Family(name="eps_assist", tags=("eps_assist",), schema=EpsAssistSpec, kernel=kernel, pack=pack,
-                n_ip=1, n_fp=ROW.size, doc=__doc__)
+                n_ip=2, n_fp=ROW.size, doc=__doc__)
