@@ -259,7 +259,11 @@ def build(types: dict, say=None) -> bool:
                     disp.compile(sig)
                     cres = disp.overloads[sig]
                 cc.export(e, cres.signature)(disp.py_func)
-            cc.compile()
+            saved, tempfile.tempdir = tempfile.tempdir, tmp   # pycc's own work folder inside
+            try:                                               # ours: gone however the build ends
+                cc.compile()
+            finally:
+                tempfile.tempdir = saved
             lib = (Path(tmp) / f"{name}.so").read_bytes()
         digest = hashlib.sha256(lib).hexdigest()
         # named by its hash: a process loading the build this one replaces still finds its file
