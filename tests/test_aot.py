@@ -180,13 +180,22 @@ def test_a_build_needs_every_entry_point_recorded():
         aot.build({e: None for e in aot.ENTRIES if e != "integrate"})
 
 
-def test_the_key_changes_with_what_the_code_depends_on(monkeypatch):
+def test_the_key_changes_with_what_the_code_depends_on(monkeypatch, tmp_path):
+    import importlib.metadata
+
+    from judder.mbs.codegen import module_name
     base = aot.build_name("judder_gen_x")
     assert aot.build_name("judder_gen_y") != base
-    monkeypatch.setattr(aot, "_cpu", lambda: "another cpu")
-    assert aot.build_name("judder_gen_x") != base
-    monkeypatch.setattr(aot, "_numba_version", lambda: "another numba")
-    assert aot.build_name("judder_gen_x") != base
+    with monkeypatch.context() as m:
+        m.setattr(aot, "_cpu", lambda: "another cpu")
+        assert aot.build_name("judder_gen_x") != base
+    # Numba's version through the generated module's name, which the key takes
+    assert aot.build_name("judder_gen_x") == base
+    real = module_name()
+    monkeypatch.setenv("JUDDER_CACHE_DIR", str(tmp_path))       # its source-hash index elsewhere
+    version = importlib.metadata.version
+    monkeypatch.setattr(importlib.metadata, "version", lambda d: "0.0-other" if d == "numba" else version(d))
+    assert module_name() != real
 
 
 def test_turned_off_by_the_environment(monkeypatch):

@@ -260,7 +260,7 @@ def bench_start(repeats: int = 3) -> dict:
     from judder.mbs import aot
     aot._state.clear()
     out: dict = {"targets_s": {"help_s": 0.3, "validate_default_car_s": 0.5, "first_step_small_model_s": 0.5},
-                 "repeats": repeats, "dont_write_bytecode": no_pyc, "aot_build": aot._load()[0] is not None}
+                 "repeats": repeats, "dont_write_bytecode": no_pyc, "aot_build": aot.loaded()}
     for name, cmd in cmds.items():
         out[name] = best(cmd)
     # the same first step through Numba's cache (no ahead-of-time build: judder.mbs.aot)

@@ -12,7 +12,7 @@ bit (tests/test_aot.py). A run calls it when it exists and was built for the run
 depends on it. ``JUDDER_AOT=0`` turns it off.
 
 The module's file name is a key of the generated module's name (which covers judder's compiled
-sources), the CPU, and the Python, NumPy and Numba versions, so a change of any loads nothing
+sources and Numba's version), the CPU, and the Python and NumPy versions, so a change of any loads nothing
 stale. The library's own name adds its hash, and a manifest written after it names it, with each
 function's argument types as ``fingerprint`` gives them and the library's SHA-256: a library whose
 bytes differ from the hash is not loaded but removed, and a build replacing another never touches
@@ -102,21 +102,10 @@ def _cpu() -> str:
     return f"{platform.machine()} {platform.processor()}"
 
 
-def _numba_version() -> str:
-    """Numba's version without importing Numba (0.2 s): the text of its ``_version.py``."""
-    spec = importlib.util.find_spec("numba")
-    if spec is None or not spec.origin:
-        return "none"
-    try:
-        return (Path(spec.origin).parent / "_version.py").read_text(encoding="utf-8")
-    except OSError:
-        return spec.origin
-
-
 def build_name(gen_name: str) -> str:
-    """The extension module's name for generated module ``gen_name`` on this machine."""
-    what = repr((FORMAT, gen_name, _cpu(), sys.version, sys.implementation.cache_tag, np.__version__,
-                 _numba_version()))
+    """The extension module's name for generated module ``gen_name`` on this machine (that name
+    covers Numba's version: judder.mbs.codegen.closure hashes it with the sources)."""
+    what = repr((FORMAT, gen_name, _cpu(), sys.version, sys.implementation.cache_tag, np.__version__))
     return "judder_aot_" + hashlib.sha256(what.encode()).hexdigest()[:16]
 
 
@@ -194,6 +183,11 @@ def entry(name: str, args: tuple):
     if mod is None or manifest["entries"].get(name) != signature(args):
         return None
     return getattr(mod, name)
+
+
+def loaded() -> bool:
+    """Whether this process has a build to call (judder bench start reports it)."""
+    return _load()[0] is not None
 
 
 def up_to_date() -> bool:

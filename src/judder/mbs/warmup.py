@@ -22,7 +22,9 @@ import sys
 import tempfile
 import time
 
-ENTRY_POINTS = ("f_eval", "jacobian", "integrate", "sensors_eval")   # what the runs call from Python
+# what the runs call from Python, cached by Numba one by one (judder.mbs.aot.ENTRIES adds the
+# analyses' helpers, some of which Numba does not cache on their own, and the tyre's)
+ENTRY_POINTS = ("f_eval", "jacobian", "integrate", "sensors_eval")
 
 
 def up_to_date() -> bool:
